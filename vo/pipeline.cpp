@@ -85,6 +85,10 @@ public:
 
     const Odometry& process(const Frame& frame) override;
     void reset() override { firewall_reset(); }
+    void set_load_level(int level, int max_level) override {
+        const double share = max_level > 0 ? 1.0 - 0.5 * std::clamp(level, 0, max_level) / max_level : 1.0;
+        front_end_->set_max_features(std::max(1, static_cast<int>(std::lround(config_.features.max_features * share))));
+    }
     const std::string& last_error() const override { return error_; }
 
 private:

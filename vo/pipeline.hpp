@@ -73,6 +73,10 @@ public:
     /// tracking starts again from the last good pose.
     virtual void reset() = 0;
 
+    /// Load shedding by the daemon's budgeted loop: level 0 (full quality) to max_level (> 0) keeps from all of
+    /// vo.features.max_features down to half of it, which shortens description, matching and motion estimation.
+    virtual void set_load_level(int level, int max_level) = 0;
+
     /// Why the last frame was not tracked; empty when it was.
     virtual const std::string& last_error() const = 0;
 };

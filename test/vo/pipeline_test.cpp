@@ -171,3 +171,22 @@ TEST_CASE("pipeline: a configuration it cannot run is an error at creation that 
     REQUIRE_FALSE(bad_camera.ok());
     CHECK(bad_camera.message().find("camera") != std::string::npos);
 }
+
+TEST_CASE("pipeline: load shedding keeps from all of max_features down to half of it" *
+          doctest::skip(!test::has_data("kitti-mini-straight"))) {
+    auto source = capture::open_replay(test::data_path("kitti-mini-straight"), capture::ReplayConfig{});
+    REQUIRE_MESSAGE(source.ok(), source.message());
+    vo::PipelineConfig config;
+    config.features.max_features = 1000;
+    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
+    REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
+    Frame frame;
+    REQUIRE(*(*source)->next(frame) == capture::NextFrame::frame);
+    const int full = (*pipeline)->process(frame).features;
+    CHECK(full > 600);  // the grid caps each cell, so textureless cells leave some of the budget unused
+    CHECK(full <= 1000);
+    (*pipeline)->set_load_level(3, 3);
+    CHECK((*pipeline)->process(frame).features <= 500);
+    (*pipeline)->set_load_level(0, 3);
+    CHECK((*pipeline)->process(frame).features == full);
+}

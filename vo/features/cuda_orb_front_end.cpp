@@ -22,6 +22,7 @@ public:
         : orb_(std::move(orb)), grid_(config.grid), max_features_(config.max_features) {}
 
     std::string_view name() const override { return "cuda_orb"; }
+    void set_max_features(int max_features) override { max_features_ = max_features; }
 
     Status detect(const cv::Mat& image, const cv::Mat& mask, Features& out) override {
         if (auto ok = check_detect_input("cuda_orb", image, mask); !ok) return ok;

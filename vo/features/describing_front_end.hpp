@@ -30,6 +30,7 @@ public:
 
     std::string_view name() const override { return name_; }
     Status detect(const cv::Mat& image, const cv::Mat& mask, Features& out) override;
+    void set_max_features(int max_features) override { max_features_ = max_features; }
 
 private:
     std::string name_;

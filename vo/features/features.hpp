@@ -48,6 +48,8 @@ public:
     virtual Status detect(const cv::Mat& image, const cv::Mat& mask, Features& out) = 0;
     /// The tracker of a tracking front-end; nullptr for a describing one.
     virtual PointTracker* tracker() { return nullptr; }
+    /// Changes how many features detect() keeps (vo.features.max_features at start; lowered by load shedding).
+    virtual void set_max_features(int max_features) = 0;
 };
 
 /// The checks every front-end makes on its input, with the error naming the front-end.

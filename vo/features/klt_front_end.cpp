@@ -27,6 +27,7 @@ public:
 
     std::string_view name() const override { return "klt"; }
     PointTracker* tracker() override { return this; }
+    void set_max_features(int max_features) override { max_features_ = max_features; }
 
     Status detect(const cv::Mat& image, const cv::Mat& mask, Features& out) override {
         if (auto ok = check_detect_input("klt", image, mask); !ok) return ok;
