@@ -1,5 +1,7 @@
 #pragma once
 // The "vo" block: the configuration of every stage of vo::Pipeline.
+#include <array>
+
 #include "common/config/schema.hpp"
 #include "vo/camera/undistorter.hpp"
 #include "vo/features/features_config.hpp"
@@ -11,8 +13,20 @@
 
 namespace kuupvo::vo {
 
+/// How frames are associated (vo/odometry/odometries.hpp).
+enum class TrackingMode { keyframe_matching, feature_tracks };
+
+inline constexpr std::array<config::Name<TrackingMode>, 2> kTrackingModeNames{{
+    {"keyframe_matching", TrackingMode::keyframe_matching},
+    {"feature_tracks", TrackingMode::feature_tracks},
+}};
+
 /// The "vo.tracking" block: rules of the pipeline itself, beside the keyframe policy's.
 struct TrackingConfig {
+    /// keyframe_matching: descriptors matched against the reference keyframe (large motion between frames, e.g.
+    /// KITTI); feature_tracks: features followed frame to frame and triangulated once their baseline suffices
+    /// (a slow rover; the only mode for the klt front-end).
+    TrackingMode mode = TrackingMode::feature_tracks;
     /// A tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the match_ratio rule), so
     /// that new points are triangulated before the map runs out under fast motion, [0, 100000]; 0 disables it.
     int keyframe_below_inliers = 100;
@@ -20,6 +34,7 @@ struct TrackingConfig {
 
 template <class V>
 void describe(V& v, TrackingConfig& c) {
+    v.choice("mode", c.mode, kTrackingModeNames);
     v.field("keyframe_below_inliers", c.keyframe_below_inliers, config::Range<int>{0, 100000});
 }
 

@@ -10,6 +10,7 @@
 
 #include "capture/replay/open_replay.hpp"
 #include "common/trajectory/trajectory_io.hpp"
+#include "daemon/kuupvod_config.hpp"
 #include "test/support/data.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "vo/pipeline.hpp"
@@ -28,6 +29,15 @@ struct Run {
     std::vector<vo::Odometry> odometry;  ///< every frame
     std::size_t frames = 0;
 };
+
+/// The vo block of config/kitti.json, the shipped configuration for KITTI: keyframe matching, as KITTI moves
+/// ~1.2 m per frame, with its triangulation and guided-matching windows.
+vo::PipelineConfig kitti_config() {
+    auto config = daemon::load_config(test::source_path("config/kitti.json"));
+    REQUIRE_MESSAGE(config.ok(), config.message());
+    REQUIRE(config->vo.tracking.mode == vo::TrackingMode::keyframe_matching);
+    return config->vo;
+}
 
 /// Every frame of a dataset through a pipeline made with the dataset's calibration.
 Run run_dataset(const std::string& path, const vo::PipelineConfig& config) {
@@ -59,12 +69,7 @@ Run run_dataset(const std::string& path, const vo::PipelineConfig& config) {
 TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an ATE RMSE (Sim3) of at most 0.10 m" *
           doctest::skip(!test::has_data("kitti-mini-straight"))) {
     const std::string path = test::data_path("kitti-mini-straight");
-    vo::PipelineConfig config;
-    // KITTI moves ~1.2 m per frame and every frame becomes a keyframe: points far ahead see under 1 degree of
-    // parallax between two keyframes, and the constant-velocity prediction errs by more than 15 px near the edges.
-    config.motion.triangulation.min_angle_deg = 0.3;
-    config.matching.guided.window_px = 25;
-    const Run run = run_dataset(path, config);
+    const Run run = run_dataset(path, kitti_config());
     REQUIRE(run.frames == 51);
     CHECK(run.estimate.size() >= 50);
 
@@ -117,10 +122,7 @@ TEST_CASE("pipeline: a firewall reset continues from the last good pose and coun
           doctest::skip(!test::has_data("kitti-mini-straight"))) {
     auto source = capture::open_replay(test::data_path("kitti-mini-straight"), capture::ReplayConfig{});
     REQUIRE_MESSAGE(source.ok(), source.message());
-    vo::PipelineConfig config;
-    config.motion.triangulation.min_angle_deg = 0.3;
-    config.matching.guided.window_px = 25;
-    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
+    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), kitti_config(), steady_ns);
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
     constexpr int kResetAfter = 12, kFrames = 24;
     Pose before_reset;
@@ -161,9 +163,13 @@ TEST_CASE("pipeline: a configuration it cannot run is an error at creation that 
     CameraCalibration calibration;
     vo::PipelineConfig config;
     config.features.type = vo::FrontEndType::klt;
+    config.tracking.mode = vo::TrackingMode::keyframe_matching;
     auto klt = vo::Pipeline::create(calibration, config, steady_ns);
     REQUIRE_FALSE(klt.ok());
     CHECK(klt.message().find("klt") != std::string::npos);
+    CHECK(klt.message().find("feature_tracks") != std::string::npos);
+    config.tracking.mode = vo::TrackingMode::feature_tracks;
+    CHECK(vo::Pipeline::create(calibration, config, steady_ns).ok());
 
     CHECK_FALSE(vo::Pipeline::create(calibration, vo::PipelineConfig{}, vo::StageClock{}).ok());
     calibration.fx = -1;

@@ -28,7 +28,10 @@ struct TwoViewConfig {
     int ransac_max_iterations = 300;        ///< RANSAC iterations at most (OpenCV stops earlier at the confidence), [1, 100000]
     double pixel_sigma = 1.0;               ///< assumed feature noise for the model scores [px], (0, 100]
     double min_inlier_ratio = 0.3;          ///< the chosen model must explain this share of the fitted pairs, [0, 1]
-    double homography_ratio = 0.45;         ///< homography chosen when S_H / (S_H + S_E) exceeds this, [0, 1]
+    /// Homography chosen when S_H / (S_H + S_E) exceeds this, [0, 1]; 1 never chooses it. 1 by default: on the
+    /// rover's ground the twofold ambiguity of the plane's decomposition was resolved wrongly (measured on
+    /// kuupvo-synth drives), while E, with the points off the plane, initialised right.
+    double homography_ratio = 1.0;
     double ambiguity_ratio = 0.7;           ///< the second-best pose may triangulate at most this share of the best's points, [0, 1]
     int min_triangulated = 40;              ///< points that must triangulate in front of both cameras, [1, 100000]
     double min_triangulation_angle_deg = 1.0;  ///< median triangulation angle of those points at least [deg]

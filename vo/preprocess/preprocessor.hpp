@@ -34,8 +34,9 @@ void describe(V& v, ClaheConfig& c) {
 /// The "vo.preprocess" block.
 struct PreprocessConfig {
     /// Resample into the virtual pinhole of vo.undistort; false keeps the camera's own projection (the pipeline
-    /// then works on bearings through the camera model).
-    bool undistort = true;
+    /// then works on bearings through the camera model). Off by default: a 160 degree fisheye resampled into a
+    /// pinhole stretches its rim, where a rover sees most of the ground moving, and tracks there were lost sooner.
+    bool undistort = false;
     double downscale = 1.0;  ///< output size = input size / downscale (applied within the undistortion), 1..8
     ClaheConfig clahe;
 };

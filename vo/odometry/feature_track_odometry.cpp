@@ -1,0 +1,476 @@
+// vo.tracking.mode "feature_tracks": monocular VO on feature tracks (vo/tracking/feature_tracks.hpp) against a local map.
+//   - Before a map exists, the tracks alive since the initialisation's reference frame go to the two-view
+//     initialiser (E or H, with the parallax checks); too few of them left, and this frame becomes the reference.
+//   - With a map, the tracks that carry map points give PnP correspondences, predicted by constant velocity; when
+//     PnP fails and the tracks show no baseline (an in-place turn without map points in view), the rotation alone is
+//     estimated from the previous frame and the position is kept.
+//   - A track without a point is triangulated as soon as its rays from the keyframe that first saw it and from the
+//     current pose meet at a wide enough angle, so a slow drive gathers the baseline over many frames and a turn
+//     never triangulates without one.
+//   - The keyframe policy decides when the frame joins the map's sliding window: its tracks add their observations,
+//     and the window is bundle-adjusted.
+// A firewall reset drops the map and initialises again from the last good pose, at the recent speed as the scale.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "vo/features/front_end_factory.hpp"
+#include "vo/map/local_bundle_adjustment.hpp"
+#include "vo/map/map.hpp"
+#include "vo/matching/descriptor_matcher.hpp"
+#include "vo/motion/bearing_geometry.hpp"
+#include "vo/motion/pnp_estimator.hpp"
+#include "vo/motion/rotation_estimator.hpp"
+#include "vo/motion/two_view_initializer.hpp"
+#include "vo/odometry/odometries.hpp"
+#include "vo/preprocess/preprocessor.hpp"
+#include "vo/tracking/feature_tracks.hpp"
+
+namespace kuupvo::vo {
+
+namespace {
+
+/// Weight of the newest frame in the running mean of the per-frame translation (the scale after a reset).
+constexpr double kSpeedSmoothing = 0.3;
+
+class TrackingVisualOdometry final : public Pipeline {
+public:
+    TrackingVisualOdometry(const PipelineConfig& config, Preprocessor preprocessor,
+                           std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher, StageClock clock)
+        : config_(config),
+          preprocessor_(std::move(preprocessor)),
+          camera_(preprocessor_.output_camera()),
+          focal_px_(camera_.calibration().fx),
+          front_end_(std::move(front_end)),
+          matcher_(std::move(matcher)),
+          tracks_(*front_end_, matcher_, config.matching, camera_, config.features.klt.min_distance_px),
+          initializer_(config.motion, focal_px_),
+          pnp_(config.motion.pnp, focal_px_),
+          rotation_(config.motion.rotation, focal_px_),
+          policy_(config.keyframe),
+          map_(config.ba.window_keyframes),
+          clock_(std::move(clock)),
+          max_tracks_(config.features.max_features) {}
+
+    const Odometry& process(const Frame& frame) override;
+    void reset() override { firewall_reset(); }
+    void set_load_level(int level, int max_level) override {
+        const double share = max_level > 0 ? 1.0 - 0.5 * std::clamp(level, 0, max_level) / max_level : 1.0;
+        max_tracks_ = std::max(1, static_cast<int>(std::lround(config_.features.max_features * share)));
+        front_end_->set_max_features(max_tracks_);
+    }
+    const std::string& last_error() const override { return error_; }
+
+private:
+    double elapsed_ms(std::int64_t& since) const {
+        const std::int64_t now = clock_();
+        const double ms = static_cast<double>(now - since) * 1e-6;
+        since = now;
+        return ms;
+    }
+    Pose predicted_pose() const;
+    void predict_pixels(const Pose& predicted_T_w_c);
+    void start_initialisation();
+    void try_initialise();
+    void track();
+    bool estimate_pose(const Pose& predicted_T_w_c);
+    bool estimate_rotation_only();
+    void triangulate_new_points();
+    void make_keyframe();
+    void bundle_adjust(KeyframeId newest);
+    void forget_lost_points();
+    void firewall_reset();
+    void accept_pose(const Pose& T_w_c);
+    double median_keyframe_distance() const;
+
+    PipelineConfig config_;
+    Preprocessor preprocessor_;
+    CameraModel camera_;
+    double focal_px_;
+    std::unique_ptr<FeatureFrontEnd> front_end_;
+    DescriptorMatcher matcher_;
+    FeatureTracks tracks_;
+    TwoViewInitializer initializer_;
+    PnpEstimator pnp_;
+    RotationEstimator rotation_;
+    KeyframePolicy policy_;
+    Map map_;
+    StageClock clock_;
+    int max_tracks_;
+
+    cv::Mat image_;
+    bool first_frame_ = true;
+    bool map_ready_ = false;
+    bool init_reference_set_ = false;
+    Pose init_reference_T_w_c_;          // pose of the initialisation's reference frame
+    std::uint64_t init_reference_sequence_ = 0;
+    std::uint64_t sequence_ = 0;        // of the frame in work
+    Pose T_w_c_;                        // of the frame in work, once estimated
+    Pose last_good_T_w_c_;              // the pose of the last tracked frame (identity before the first)
+    std::uint64_t last_good_sequence_ = 0;
+    Pose velocity_;                     // T_prev_cur of the last tracked step, per frame, for the prediction
+    double mean_step_ = 0;              // smoothed translation per frame [map units], 0 before any
+    std::vector<cv::Point2f> predicted_;
+    std::vector<Eigen::Vector3d> bearings_a_, bearings_b_, pnp_points_;
+    std::vector<int> pair_track_;       // track index of each pair / PnP correspondence
+    TwoViewResult two_view_;
+    RotationEstimate rotation_estimate_;
+    PnpResult pnp_result_;
+    std::uint32_t resets_ = 0;
+    Odometry odometry_;
+    std::string error_;
+};
+
+void TrackingVisualOdometry::accept_pose(const Pose& T_w_c) {
+    const std::uint64_t frames = std::max<std::uint64_t>(1, sequence_ - last_good_sequence_);
+    const Pose step = last_good_T_w_c_.inverse() * T_w_c;
+    const double per_frame = step.translation().norm() / static_cast<double>(frames);
+    if (!odometry_.rotation_only)
+        mean_step_ = mean_step_ == 0 ? per_frame : (1 - kSpeedSmoothing) * mean_step_ + kSpeedSmoothing * per_frame;
+    velocity_ = frames == 1 ? step : Pose::interpolate(Pose(), step, 1.0 / static_cast<double>(frames));
+    last_good_T_w_c_ = T_w_c;
+    last_good_sequence_ = sequence_;
+    T_w_c_ = T_w_c;
+    odometry_.T_w_c = T_w_c;
+    odometry_.has_pose = true;
+    odometry_.state = TrackingState::tracking;
+}
+
+Pose TrackingVisualOdometry::predicted_pose() const {
+    // Constant velocity from the last good pose, over the frames since (more than one after lost frames).
+    Pose predicted = last_good_T_w_c_;
+    for (std::uint64_t n = last_good_sequence_; n < sequence_; ++n) predicted = predicted * velocity_;
+    return predicted;
+}
+
+void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
+    // A track with a map point is predicted at the point's projection through the predicted pose; one without,
+    // where it was (a slow rover moves its features by a few pixels per frame; the descriptor matching after the
+    // guided one finds those that moved farther).
+    const Pose T_c_w = predicted_T_w_c.inverse();
+    predicted_.clear();
+    for (const Track& t : tracks_.tracks()) {
+        predicted_.push_back(t.pixel);
+        const MapPoint* point = map_ready_ ? map_.point(t.point) : nullptr;
+        if (point == nullptr) continue;
+        if (const auto pixel = camera_.project(T_c_w * point->p_w))
+            predicted_.back() = cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y()));
+    }
+}
+
+void TrackingVisualOdometry::start_initialisation() {
+    init_reference_set_ = true;
+    init_reference_T_w_c_ = last_good_T_w_c_;
+    init_reference_sequence_ = sequence_;
+    for (Track& t : tracks_.tracks()) {
+        t.seen_at_init_reference = true;
+        t.init_bearing = t.bearing;
+    }
+}
+
+void TrackingVisualOdometry::try_initialise() {
+    bearings_a_.clear();
+    bearings_b_.clear();
+    pair_track_.clear();
+    auto& tracks = tracks_.tracks();
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+        if (!tracks[i].seen_at_init_reference) continue;
+        bearings_a_.push_back(tracks[i].init_bearing);
+        bearings_b_.push_back(tracks[i].bearing);
+        pair_track_.push_back(static_cast<int>(i));
+    }
+    odometry_.matches = static_cast<int>(pair_track_.size());
+    if (odometry_.matches < config_.motion.init.min_matches) {
+        // Too few tracks survive from the reference: initialise from this frame instead.
+        error_ = "initialising: " + std::to_string(odometry_.matches) + " tracks from the reference, fewer than " +
+                 std::to_string(config_.motion.init.min_matches) + "; this frame becomes the reference";
+        start_initialisation();
+        return;
+    }
+    const TwoViewOutcome outcome = initializer_.initialise(bearings_a_, bearings_b_, two_view_);
+    if (outcome != TwoViewOutcome::initialised) {
+        error_ = "initialising: " + std::string(outcome_name(outcome));
+        return;
+    }
+    // The two-view baseline has unit length; after a reset the recent speed keeps the scale of the trajectory.
+    const double frames = static_cast<double>(std::max<std::uint64_t>(1, sequence_ - init_reference_sequence_));
+    const double scale = mean_step_ > 0 ? mean_step_ * frames : 1.0;
+    const Pose T_cur_ref(two_view_.T_cur_ref.rotation(), two_view_.T_cur_ref.translation() * scale);
+    const Pose T_w_cur = init_reference_T_w_c_ * T_cur_ref.inverse();
+
+    const KeyframeId reference = map_.add_keyframe(init_reference_T_w_c_);
+    const KeyframeId current = map_.add_keyframe(T_w_cur);
+    for (std::size_t k = 0; k < pair_track_.size(); ++k) {
+        Track& t = tracks[static_cast<std::size_t>(pair_track_[k])];
+        t.anchor = reference;
+        t.anchor_bearing = t.init_bearing;
+        if (!two_view_.point_valid[k]) continue;
+        const PointId id = map_.add_point(init_reference_T_w_c_ * (two_view_.points_ref[k] * scale));
+        map_.add_observation(id, reference, bearings_a_[k]);
+        map_.add_observation(id, current, bearings_b_[k]);
+        t.point = id;
+    }
+    for (Track& t : tracks) {
+        t.seen_at_init_reference = false;
+        t.keyframe_pixel = t.pixel;
+        t.keyframe_bearing = t.bearing;
+        if (!t.anchor) {
+            t.anchor = current;
+            t.anchor_bearing = t.bearing;
+        }
+    }
+    init_reference_set_ = false;
+    map_ready_ = true;
+    odometry_.inliers = two_view_.triangulated;
+    odometry_.keyframe = true;
+    bundle_adjust(current);
+    accept_pose(map_.keyframe(current)->T_w_c);
+    policy_.reset();
+    error_.clear();
+}
+
+bool TrackingVisualOdometry::estimate_pose(const Pose& predicted_T_w_c) {
+    pnp_points_.clear();
+    bearings_b_.clear();
+    pair_track_.clear();
+    auto& tracks = tracks_.tracks();
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+        const MapPoint* point = map_.point(tracks[i].point);
+        if (point == nullptr) continue;
+        pnp_points_.push_back(point->p_w);
+        bearings_b_.push_back(tracks[i].bearing);
+        pair_track_.push_back(static_cast<int>(i));
+    }
+    odometry_.matches = static_cast<int>(pair_track_.size());
+    const Pose prior = predicted_T_w_c.inverse();
+    if (odometry_.matches < config_.motion.pnp.min_correspondences ||
+        !pnp_.estimate(pnp_points_, bearings_b_, &prior, pnp_result_)) {
+        return false;
+    }
+    // An outlier is a track that slid off its feature or a point triangulated wrongly: the track ends, the point
+    // stays for the bundle adjustment to judge.
+    std::vector<unsigned char> drop(tracks.size(), 0);
+    for (std::size_t j = 0; j < pair_track_.size(); ++j)
+        if (!pnp_result_.inlier_mask[j]) drop[static_cast<std::size_t>(pair_track_[j])] = 1;
+    tracks_.remove(drop);
+    odometry_.inliers = pnp_result_.inliers;
+    accept_pose(pnp_result_.T_c_w.inverse());
+    return true;
+}
+
+bool TrackingVisualOdometry::estimate_rotation_only() {
+    // Against the newest keyframe, not the previous frame: between two frames of a slow drive every motion looks
+    // like a rotation.
+    const Keyframe* keyframe = map_.keyframes().empty() ? nullptr : &map_.keyframes().back();
+    if (keyframe == nullptr) return false;
+    bearings_a_.clear();
+    bearings_b_.clear();
+    for (const Track& t : tracks_.tracks()) {
+        if (!t.keyframe_pixel) continue;
+        bearings_a_.push_back(t.keyframe_bearing);
+        bearings_b_.push_back(t.bearing);
+    }
+    rotation_.estimate(bearings_a_, bearings_b_, rotation_estimate_);
+    if (!rotation_.is_rotation_only(rotation_estimate_)) return false;
+    // An in-place turn (or no motion): the rotation from the keyframe, its position kept.
+    const Pose T_cur_kf(rotation_estimate_.R_cur_ref, Eigen::Vector3d::Zero());
+    odometry_.inliers = rotation_estimate_.inliers;
+    odometry_.rotation_only = true;
+    accept_pose(keyframe->T_w_c * T_cur_kf.inverse());
+    return true;
+}
+
+void TrackingVisualOdometry::triangulate_new_points() {
+    // Every track without a point whose rays from its anchor keyframe and from here meet at a wide enough angle.
+    for (Track& t : tracks_.tracks()) {
+        if (t.point != kNoPoint && map_.point(t.point) != nullptr) continue;
+        t.point = kNoPoint;
+        if (!t.anchor) continue;
+        const Keyframe* anchor = map_.keyframe(*t.anchor);
+        if (anchor == nullptr) {
+            t.anchor.reset();
+            continue;
+        }
+        const TriangulatedPoint point = triangulate(anchor->T_w_c, T_w_c_, t.anchor_bearing, t.bearing,
+                                                    config_.motion.triangulation, focal_px_);
+        if (point.check != TriangulationCheck::ok) continue;
+        t.point = map_.add_point(point.p_w);
+        map_.add_observation(t.point, *t.anchor, t.anchor_bearing);
+    }
+}
+
+void TrackingVisualOdometry::bundle_adjust(KeyframeId newest) {
+    if (!config_.ba.enabled) return;
+    auto report = adjust_local_window(map_, config_.ba, focal_px_);
+    if (!report) {
+        error_ = "local bundle adjustment: " + report.message();
+        return;
+    }
+    if (const Keyframe* kf = map_.keyframe(newest)) {
+        T_w_c_ = kf->T_w_c;
+        last_good_T_w_c_ = kf->T_w_c;
+        odometry_.T_w_c = kf->T_w_c;
+    }
+    forget_lost_points();
+}
+
+void TrackingVisualOdometry::forget_lost_points() {
+    // Points removed by the adjustment or gone with the oldest keyframe, and anchors that left the window.
+    for (Track& t : tracks_.tracks()) {
+        if (t.point != kNoPoint && map_.point(t.point) == nullptr) t.point = kNoPoint;
+        if (t.anchor && map_.keyframe(*t.anchor) == nullptr) t.anchor.reset();
+    }
+}
+
+void TrackingVisualOdometry::make_keyframe() {
+    const KeyframeId id = map_.add_keyframe(T_w_c_);
+    forget_lost_points();
+    for (Track& t : tracks_.tracks()) {
+        t.keyframe_pixel = t.pixel;
+        t.keyframe_bearing = t.bearing;
+        if (t.point != kNoPoint) {
+            map_.add_observation(t.point, id, t.bearing);
+        } else if (!t.anchor) {
+            t.anchor = id;
+            t.anchor_bearing = t.bearing;
+        }
+    }
+    bundle_adjust(id);
+}
+
+double TrackingVisualOdometry::median_keyframe_distance() const {
+    std::vector<double> distances;
+    for (const Track& t : tracks_.tracks()) {
+        if (!t.keyframe_pixel) continue;
+        const cv::Point2f d = t.pixel - *t.keyframe_pixel;
+        distances.push_back(std::hypot(d.x, d.y));
+    }
+    return median_in_place(distances);
+}
+
+void TrackingVisualOdometry::track() {
+    const Pose predicted = predicted_pose();
+    bool tracked = estimate_pose(predicted);
+    if (!tracked) tracked = estimate_rotation_only();
+    if (!tracked) {
+        error_ = "tracking: " + std::to_string(odometry_.matches) + " tracks with a map point, PnP found no pose with " +
+                 std::to_string(config_.motion.pnp.min_inliers) + " inliers and the motion is not a pure rotation";
+        odometry_.state = TrackingState::lost;
+        odometry_.T_w_c = last_good_T_w_c_;
+    }
+    // No point is triangulated from a pose without a measured translation.
+    if (tracked && !odometry_.rotation_only) triangulate_new_points();
+
+    KeyframeEvidence evidence;
+    // A frame that could not be tracked counts as a failed one, so that repeated failure ends in a firewall reset.
+    evidence.matches = tracked ? tracks_.continued() : 0;
+    evidence.inlier_matches = odometry_.inliers;
+    evidence.median_distance_px = median_keyframe_distance();
+    evidence.motion_valid = tracked;
+    if (tracked) {
+        evidence.rotation_deg = rad_to_deg(velocity_.rotation_angle());
+        evidence.translation = velocity_.translation().norm();
+    }
+    KeyframeDecision decision = policy_.decide(evidence);
+    if (tracked && !decision.new_keyframe && !decision.reset && !odometry_.rotation_only &&
+        odometry_.inliers < config_.tracking.keyframe_below_inliers) {
+        decision.new_keyframe = true;
+        decision.rule = KeyframeRule::match_ratio;
+    }
+    odometry_.keyframe_rule = decision.rule;
+    if (decision.reset) {
+        firewall_reset();
+        odometry_.state = TrackingState::lost;
+        return;
+    }
+    // A keyframe needs a pose with a measured translation: during a turn the tracks wait for the next one.
+    if (!tracked || odometry_.rotation_only || !decision.new_keyframe) return;
+    odometry_.keyframe = true;
+    make_keyframe();
+}
+
+void TrackingVisualOdometry::firewall_reset() {
+    map_.clear();
+    map_ready_ = false;
+    policy_.reset();
+    velocity_ = Pose();
+    ++resets_;
+    for (Track& t : tracks_.tracks()) {
+        t.point = kNoPoint;
+        t.anchor.reset();
+        t.keyframe_pixel.reset();
+        t.seen_at_init_reference = false;
+    }
+    // The next frame becomes the reference of a new initialisation from the last good pose.
+    init_reference_set_ = false;
+}
+
+const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
+    const std::int64_t start = clock_();
+    std::int64_t mark = start;
+    odometry_ = Odometry{};
+    odometry_.capture_time = frame.capture_time;
+    odometry_.sequence = frame.sequence;
+    odometry_.reset_counter = resets_;
+    odometry_.T_w_c = last_good_T_w_c_;
+    odometry_.state = map_ready_ ? TrackingState::lost : TrackingState::initialising;
+    error_.clear();
+    sequence_ = frame.sequence;
+
+    const Status preprocessed = preprocessor_.process(frame.image, image_);
+    odometry_.times.preprocess_ms = elapsed_ms(mark);
+    if (!preprocessed) {
+        error_ = "preprocessing frame " + std::to_string(frame.sequence) + ": " + preprocessed.message();
+        odometry_.times.total_ms = elapsed_ms(mark = start);
+        return odometry_;
+    }
+    const Status found = tracks_.find(image_, max_tracks_);
+    odometry_.times.features_ms = elapsed_ms(mark);
+    Status associated = found;
+    if (found) {
+        predict_pixels(predicted_pose());
+        associated = tracks_.associate(predicted_);
+    }
+    odometry_.features = tracks_.features();
+    odometry_.times.matching_ms = elapsed_ms(mark);
+    if (!associated) {
+        error_ = "features of frame " + std::to_string(frame.sequence) + ": " + associated.message();
+        odometry_.times.total_ms = elapsed_ms(mark = start);
+        return odometry_;
+    }
+
+    if (first_frame_) {
+        // The world is the first camera's frame: its pose is the identity by definition.
+        first_frame_ = false;
+        odometry_.has_pose = true;
+        last_good_sequence_ = frame.sequence;
+    }
+    if (map_ready_) {
+        track();
+    } else if (!init_reference_set_) {
+        start_initialisation();
+    } else {
+        try_initialise();
+    }
+    odometry_.reset_counter = resets_;
+    if (odometry_.matches > 0) {
+        const double share = static_cast<double>(odometry_.inliers) / odometry_.matches;
+        const double support = std::min(1.0, odometry_.inliers / (2.0 * config_.motion.pnp.min_inliers));
+        odometry_.quality = odometry_.has_pose ? std::clamp(share * support, 0.0, 1.0) : 0.0;
+    }
+    odometry_.times.motion_ms = elapsed_ms(mark);
+    odometry_.times.total_ms = elapsed_ms(mark = start);
+    return odometry_;
+}
+
+}  // namespace
+
+std::unique_ptr<Pipeline> make_feature_track_odometry(const PipelineConfig& config, Preprocessor preprocessor,
+                                                     std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher,
+                                                     StageClock clock) {
+    return std::make_unique<TrackingVisualOdometry>(config, std::move(preprocessor), std::move(front_end), std::move(matcher),
+                                            std::move(clock));
+}
+
+}  // namespace kuupvo::vo

@@ -1,0 +1,176 @@
+#include "vo/tracking/feature_tracks.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace kuupvo::vo {
+
+FeatureTracks::FeatureTracks(FeatureFrontEnd& front_end, const DescriptorMatcher& matcher,
+                             const MatchingConfig& matching, const CameraModel& camera, double min_corner_distance_px)
+    : front_end_(front_end),
+      matcher_(matcher),
+      guided_(matching),
+      camera_(camera),
+      min_corner_distance_px_(min_corner_distance_px) {}
+
+bool FeatureTracks::start_track(const cv::Point2f& pixel, std::vector<Track>& into) {
+    const auto bearing = camera_.unproject(Eigen::Vector2d(pixel.x, pixel.y));
+    if (!bearing) return false;
+    Track track;
+    track.id = next_id_++;
+    track.pixel = pixel;
+    track.bearing = *bearing;
+    into.push_back(std::move(track));
+    return true;
+}
+
+Status FeatureTracks::find(const cv::Mat& image, int max_tracks) {
+    features_found_ = 0;
+    continued_ = 0;
+    if (tracking()) return flow(image, max_tracks);
+    if (auto ok = front_end_.detect(image, cv::Mat(), found_); !ok) return ok;
+    features_found_ = static_cast<int>(found_.keypoints.size());
+    return {};
+}
+
+Status FeatureTracks::flow(const cv::Mat& image, int max_tracks) {
+    // Follow every track into the new image; the lost ones end.
+    if (!previous_image_.empty() && !tracks_.empty()) {
+        pixels_.clear();
+        for (const Track& t : tracks_) pixels_.push_back(t.pixel);
+        if (auto ok = front_end_.tracker()->track(previous_image_, image, pixels_, flowed_); !ok) return ok;
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < tracks_.size(); ++i) {
+            if (!flowed_.found[i]) continue;
+            const cv::Point2f& p = flowed_.points[i];
+            if (p.x < 0 || p.y < 0 || p.x > image.cols - 1 || p.y > image.rows - 1) continue;
+            const auto bearing = camera_.unproject(Eigen::Vector2d(p.x, p.y));
+            if (!bearing) continue;
+            Track& t = tracks_[kept++];
+            t = std::move(tracks_[i]);
+            t.bearing = *bearing;
+            t.pixel = p;
+            ++t.age;
+        }
+        tracks_.resize(kept);
+    } else {
+        tracks_.clear();
+    }
+    continued_ = static_cast<int>(tracks_.size());
+    image.copyTo(previous_image_);
+
+    // Corners in the gaps between the tracks, strongest first, up to the budget.
+    if (static_cast<int>(tracks_.size()) < max_tracks) {
+        mask_.create(image.size(), CV_8UC1);
+        mask_.setTo(255);
+        const int radius = std::max(1, static_cast<int>(std::lround(min_corner_distance_px_)));
+        for (const Track& t : tracks_) cv::circle(mask_, t.pixel, radius, cv::Scalar(0), cv::FILLED);
+        if (auto ok = front_end_.detect(image, mask_, found_); !ok) return ok;
+        features_found_ = static_cast<int>(found_.keypoints.size());
+        for (const cv::KeyPoint& k : found_.keypoints) {
+            if (static_cast<int>(tracks_.size()) >= max_tracks) break;
+            start_track(k.pt, tracks_);
+        }
+    }
+    features_found_ = std::max(features_found_, static_cast<int>(tracks_.size()));
+    return {};
+}
+
+Status FeatureTracks::associate(const std::vector<cv::Point2f>& predicted) {
+    if (tracking()) return {};
+    if (predicted.size() != tracks_.size())
+        return make_error("feature tracks: " + std::to_string(predicted.size()) + " predicted pixels for " +
+                          std::to_string(tracks_.size()) + " tracks");
+    const int n_found = static_cast<int>(found_.keypoints.size());
+    std::vector<int> feature_of_track(tracks_.size(), -1);
+    std::vector<unsigned char> feature_taken(static_cast<std::size_t>(n_found), 0);
+    if (!tracks_.empty() && n_found > 0) {
+        // Guided: each predicted track searches a window around its prediction.
+        if (auto ok = guided_.match(descriptors_, predicted, found_, matches_); !ok) return ok;
+        for (const cv::DMatch& m : matches_) {
+            if (feature_taken[m.trainIdx]) continue;
+            feature_taken[m.trainIdx] = 1;
+            feature_of_track[m.queryIdx] = m.trainIdx;
+        }
+        // Descriptor matching for the tracks still without a feature, against the features still free.
+        std::vector<int> query_track, train_feature;
+        track_features_.keypoints.clear();
+        track_features_.binary = found_.binary;
+        cv::Mat query_rows, train_rows;
+        for (std::size_t i = 0; i < tracks_.size(); ++i) {
+            if (feature_of_track[i] >= 0) continue;
+            query_track.push_back(static_cast<int>(i));
+            query_rows.push_back(descriptors_.row(static_cast<int>(i)));
+        }
+        Features free_features;
+        free_features.binary = found_.binary;
+        for (int j = 0; j < n_found; ++j) {
+            if (feature_taken[j]) continue;
+            train_feature.push_back(j);
+            free_features.keypoints.push_back(found_.keypoints[j]);
+            train_rows.push_back(found_.descriptors.row(j));
+        }
+        if (!query_track.empty() && !train_feature.empty()) {
+            track_features_.descriptors = query_rows;
+            track_features_.keypoints.resize(query_track.size());
+            free_features.descriptors = train_rows;
+            if (auto ok = matcher_.match(track_features_, free_features, matches_); !ok) return ok;
+            for (const cv::DMatch& m : matches_) {
+                const int j = train_feature[m.trainIdx];
+                if (feature_taken[j]) continue;
+                feature_taken[j] = 1;
+                feature_of_track[query_track[m.queryIdx]] = j;
+            }
+        }
+    }
+
+    // Continue the matched tracks, end the others, start tracks from the free features.
+    std::vector<Track> next;
+    next.reserve(static_cast<std::size_t>(n_found));
+    cv::Mat next_descriptors;
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+        const int j = feature_of_track[i];
+        if (j < 0) continue;
+        const cv::Point2f& p = found_.keypoints[j].pt;
+        const auto bearing = camera_.unproject(Eigen::Vector2d(p.x, p.y));
+        if (!bearing) continue;
+        Track& t = next.emplace_back(std::move(tracks_[i]));
+        t.bearing = *bearing;
+        t.pixel = p;
+        ++t.age;
+        next_descriptors.push_back(found_.descriptors.row(j));
+    }
+    continued_ = static_cast<int>(next.size());
+    for (int j = 0; j < n_found; ++j) {
+        if (feature_taken[j]) continue;
+        if (start_track(found_.keypoints[j].pt, next)) next_descriptors.push_back(found_.descriptors.row(j));
+    }
+    tracks_ = std::move(next);
+    descriptors_ = next_descriptors;
+    return {};
+}
+
+void FeatureTracks::remove(const std::vector<unsigned char>& drop) {
+    std::size_t kept = 0;
+    cv::Mat kept_descriptors;
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+        if (i < drop.size() && drop[i]) continue;
+        if (!descriptors_.empty()) kept_descriptors.push_back(descriptors_.row(static_cast<int>(i)));
+        if (kept != i) tracks_[kept] = std::move(tracks_[i]);
+        ++kept;
+    }
+    tracks_.resize(kept);
+    descriptors_ = kept_descriptors;
+}
+
+void FeatureTracks::clear() {
+    tracks_.clear();
+    descriptors_.release();
+    previous_image_.release();
+    features_found_ = 0;
+    continued_ = 0;
+}
+
+}  // namespace kuupvo::vo
