@@ -130,7 +130,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test demo deps install clean help
+.PHONY: all test sanitize-test demo accuracy deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -142,6 +142,10 @@ test: all
 # The main job on the built-in default (README): a synthetic drive rendered once, replayed, measured, plotted.
 demo: all
 	tools/demo/run-demo.sh $(BUILD)
+
+# The full accuracy runs (synthetic drives, 2000 frames each, and the real data): a report, not a test.
+accuracy: all
+	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) tools/accuracy/run-accuracy.sh $(BUILD)
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
@@ -167,6 +171,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

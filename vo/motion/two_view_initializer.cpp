@@ -88,11 +88,10 @@ int TwoViewInitializer::count_good_points(const Pose& T_cur_ref, const std::vect
         if (!inliers[i]) continue;
         const TriangulatedPoint p =
             triangulate(T_ref_ref, T_ref_cur, bearings_ref[i], bearings_cur[i], config_.triangulation, focal_px_);
-        // Only points with a ray angle decide between the candidates: a distant point lies in front of both cameras
-        // or behind them by the noise of its bearings, whatever the sign of the translation, and a slow camera sees
-        // mostly distant points. Low-angle points in front still count for the parallax median below.
+        // A low ray angle is no sign of a wrong pose (distant points have it under any motion): count those too, so
+        // that the candidate with points in front of both cameras wins; only checked points are kept.
         const bool in_front = p.check == TriangulationCheck::ok || p.check == TriangulationCheck::low_angle;
-        good += p.check == TriangulationCheck::ok ? 1 : 0;
+        good += in_front ? 1 : 0;
         if (!keep) continue;
         // Inliers behind a camera count as no parallax: for a camera that has not moved, half of the noisy pairs
         // triangulate behind it, and leaving them out would let a few far-off outliers set the median.

@@ -87,7 +87,10 @@ TEST_CASE("two-view init: planar ground gives the homography model and the relat
     const Pose T_w_cur(yaw(3.0) * pitch_down, Eigen::Vector3d(0.1, 0.0, 0.6));
     std::vector<Eigen::Vector3d> ref, cur;
     views.pairs(points, T_w_ref, T_w_cur, 0.5, 60.0, 0.1, ref, cur);
-    vo::TwoViewInitializer init(vo::MotionConfig{}, views.focal_px());
+    // The homography is off by default (vo.motion.init.homography_ratio 1); config/kitti.json uses 0.45.
+    vo::MotionConfig config;
+    config.init.homography_ratio = 0.45;
+    vo::TwoViewInitializer init(config, views.focal_px());
     vo::TwoViewResult result;
     REQUIRE(init.initialise(ref, cur, result) == vo::TwoViewOutcome::initialised);
     CHECK(result.model == vo::TwoViewModel::homography);

@@ -103,6 +103,7 @@ TEST_CASE("preprocess: downscaling keeps projections consistent with the smaller
 
 TEST_CASE("preprocess: undistortion and downscale happen in one remap into a smaller virtual pinhole") {
     PreprocessConfig config;
+    config.undistort = true;
     config.downscale = 2;
     UndistortConfig undistort;
     undistort.width = 960;
