@@ -58,12 +58,15 @@ run_one() { # name sequence_dir front_end [config]
 for trajectory in square figure8; do
     for model in fisheye pinhole; do
         for lighting in sun ceiling; do
+            # A pinhole cannot see 160 degrees: it gets a 100 degree lens, the widest that stays well conditioned.
+            fov=160
+            [ "$model" = pinhole ] && fov=100
             name="$trajectory-$model-$lighting-${width}x$height-$frames"
             sequence="$out/$name"
             if [ ! -f "$sequence/params.json" ]; then
                 echo "accuracy: rendering $name"
                 rm -rf "$sequence"
-                "$bin/kuupvo-synth" --trajectory "$trajectory" --model "$model" --lighting "$lighting" \
+                "$bin/kuupvo-synth" --trajectory "$trajectory" --model "$model" --lighting "$lighting" --fov "$fov" \
                     --frames "$frames" --width "$width" --height "$height" --out "$sequence" > /dev/null
             fi
             for front_end in $front_ends; do run_one "$name" "$sequence" "$front_end"; done
