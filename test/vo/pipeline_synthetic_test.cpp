@@ -3,10 +3,14 @@
 // bounds this pipeline holds now (the issue's targets, 98 % and 1 % of the path, are not reached yet).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
+#include <vector>
 
 #include "tools/eval/evaluation.hpp"
 #include "tools/synth/sequence.hpp"
+#include "vo/motion/bearing_geometry.hpp"
 #include "vo/pipeline.hpp"
 
 using namespace kuupvo;
@@ -20,8 +24,42 @@ std::int64_t steady_ns() {
 
 struct DriveResult {
     Trajectory reference, estimate;
+    std::vector<Pose> reference_per_frame;
+    std::vector<std::optional<Pose>> estimate_per_frame;  ///< empty where the frame had no pose
     int frames = 0, tracked = 0;
 };
+
+/// The in-place turns of a drive: runs of frames whose true rotation exceeds half a degree per frame.
+/// For each, the angle between the true and the estimated rotation over the run [deg]; a turn with an unposed
+/// end gets 180.
+std::vector<double> turn_errors_deg(const DriveResult& drive) {
+    std::vector<double> errors;
+    const std::size_t n = drive.reference_per_frame.size();
+    std::size_t i = 1;
+    while (i < n) {
+        auto turning = [&](std::size_t k) {
+            return (drive.reference_per_frame[k - 1].inverse() * drive.reference_per_frame[k]).rotation_angle() >
+                   vo::deg_to_rad(0.5);
+        };
+        if (!turning(i)) {
+            ++i;
+            continue;
+        }
+        const std::size_t start = i - 1;
+        while (i < n && turning(i)) ++i;
+        const std::size_t end = i - 1;
+        const auto& a = drive.estimate_per_frame[start];
+        const auto& b = drive.estimate_per_frame[end];
+        if (!a || !b) {
+            errors.push_back(180.0);
+            continue;
+        }
+        const Pose truth = drive.reference_per_frame[start].inverse() * drive.reference_per_frame[end];
+        const Pose estimate = a->inverse() * *b;
+        errors.push_back(vo::rad_to_deg((truth.inverse() * estimate).rotation_angle()));
+    }
+    return errors;
+}
 
 DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& config) {
     auto sequence = synth::Sequence::create(params);
@@ -35,13 +73,16 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
         frame.sequence = static_cast<std::uint64_t>(i);
         frame.capture_time = Timestamp::from_seconds((*sequence)->time(i));
         result.reference.poses.push_back((*sequence)->camera_pose((*sequence)->time(i)));
+        result.reference_per_frame.push_back(result.reference.poses.back());
         result.reference.stamps.push_back(frame.capture_time);
         const vo::Odometry& odometry = (*pipeline)->process(frame);
         ++result.frames;
         result.tracked += odometry.state == vo::TrackingState::tracking;
+        result.estimate_per_frame.emplace_back();
         if (odometry.has_pose) {
             result.estimate.poses.push_back(odometry.T_w_c);
             result.estimate.stamps.push_back(odometry.capture_time);
+            result.estimate_per_frame.back() = odometry.T_w_c;
         }
     }
     return result;
@@ -49,15 +90,16 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
 
 }  // namespace
 
-TEST_CASE("pipeline: a slow fisheye square drive with in-place turns is tracked by KLT feature tracks") {
+TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed, ATE under 1 % of the path, "
+          "every turn within 2 degrees") {
     synth::SynthParams params;
     params.frames = 300;
-    params.camera.width = 320;
-    params.camera.height = 180;
+    params.camera.width = 640;
+    params.camera.height = 360;
     params.trajectory.side_m = 1.0;  // 5 s of driving per side, then a 90 degree turn on the spot
-    vo::PipelineConfig config;
-    config.features.type = vo::FrontEndType::klt;
+    const vo::PipelineConfig config;  // the defaults: KLT feature tracks on the fisheye's own bearings
     REQUIRE(config.tracking.mode == vo::TrackingMode::feature_tracks);
+    REQUIRE(config.features.type == vo::FrontEndType::klt);
     const DriveResult result = drive(params, config);
 
     eval::EvalOptions options;
@@ -65,11 +107,15 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns is tracked 
     auto report = eval::evaluate(result.reference, result.estimate, options);
     REQUIRE_MESSAGE(report.ok(), report.message());
     const double path = report->ref_path_length_m;
+    const std::vector<double> turns = turn_errors_deg(result);
+    double worst_turn = 0;
+    for (double e : turns) worst_turn = std::max(worst_turn, e);
     MESSAGE("synthetic square: " << result.tracked << "/" << result.frames << " tracked, coverage "
                                  << report->coverage << ", ATE RMSE " << report->ape_translation_m.rmse << " m on "
-                                 << path << " m");
-    REQUIRE(path > 2.0);  // the drive reached its second side
-    CHECK(result.tracked >= 0.8 * result.frames);
-    CHECK(report->coverage >= 0.8);
-    CHECK(report->ape_translation_m.rmse <= 0.03 * path);
+                                 << path << " m, " << turns.size() << " turns, worst " << worst_turn << " deg");
+    REQUIRE(path > 2.0);       // the drive reached its third side
+    REQUIRE(turns.size() >= 2);
+    CHECK(report->coverage >= 0.98);
+    CHECK(report->ape_translation_m.rmse <= 0.01 * path);
+    CHECK(worst_turn <= 2.0);
 }

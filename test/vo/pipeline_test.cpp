@@ -183,6 +183,7 @@ TEST_CASE("pipeline: load shedding keeps from all of max_features down to half o
     auto source = capture::open_replay(test::data_path("kitti-mini-straight"), capture::ReplayConfig{});
     REQUIRE_MESSAGE(source.ok(), source.message());
     vo::PipelineConfig config;
+    config.features.type = vo::FrontEndType::orb;  // detects afresh in every frame, so the counts are exact
     config.features.max_features = 1000;
     auto pipeline = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
@@ -195,4 +196,12 @@ TEST_CASE("pipeline: load shedding keeps from all of max_features down to half o
     CHECK((*pipeline)->process(frame).features <= 500);
     (*pipeline)->set_load_level(0, 3);
     CHECK((*pipeline)->process(frame).features == full);
+
+    // KLT keeps its oldest tracks (they carry the map points) and ends the youngest.
+    config.features.type = vo::FrontEndType::klt;
+    auto klt = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
+    REQUIRE_MESSAGE(klt.ok(), klt.message());
+    CHECK((*klt)->process(frame).features > 600);
+    (*klt)->set_load_level(3, 3);
+    CHECK((*klt)->process(frame).features <= 500);
 }

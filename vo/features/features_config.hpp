@@ -150,7 +150,8 @@ void describe(V& v, SurfConfig& c) {
 }
 
 struct FeaturesConfig {
-    FrontEndType type = FrontEndType::orb;
+    /// klt by default: on the rover's slow drives its flowed tracks live longest (measured on kuupvo-synth).
+    FrontEndType type = FrontEndType::klt;
     int max_features = 1500;  ///< most features kept per frame, 1..100000
     GridConfig grid;
     OrbConfig orb;            ///< also used by cuda_orb

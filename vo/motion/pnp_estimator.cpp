@@ -1,6 +1,7 @@
 #include "vo/motion/pnp_estimator.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Cholesky>
 #include <opencv2/calib3d.hpp>
@@ -9,7 +10,13 @@
 #include "vo/motion/bearing_geometry.hpp"
 
 namespace kuupvo::vo {
+
 namespace {
+/// The prediction's refined pose replaces RANSAC's only with this many times its inliers: when both fit, RANSAC's
+/// sample of the measurements is the better start (measured on KITTI); when RANSAC's minimal samples of the
+/// rover's near-planar ground misled it, the prediction keeps far more points (measured on kuupvo-synth drives).
+constexpr double kPriorMargin = 1.3;
+
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     Eigen::Matrix3d m;
@@ -65,8 +72,8 @@ void PnpEstimator::refine(const std::vector<Eigen::Vector3d>& points_w, const st
 }
 
 int PnpEstimator::classify(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
-                           const Pose& T_c_w, PnpResult& out) const {
-    const double threshold_rad = config_.ransac_threshold_px / focal_px_;
+                           const Pose& T_c_w, double widen, PnpResult& out) const {
+    const double threshold_rad = widen * config_.ransac_threshold_px / focal_px_;
     out.inlier_mask.assign(points_w.size(), 0);
     int inliers = 0;
     double sum_sq = 0;
@@ -102,8 +109,7 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
         fit_image_.emplace_back(b.x() / b.z(), b.y() / b.z());
     }
 
-    Pose T_c_w = prior ? *prior : Pose();
-    bool have_pose = prior != nullptr;
+    std::optional<Pose> ransac_pose;
     if (static_cast<int>(fit_index_.size()) >= config_.min_correspondences) {
         cv::Mat rvec, tvec;
         if (prior) {
@@ -124,23 +130,46 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
             const double angle = r.norm();
             const Eigen::Matrix3d R = angle < 1e-12 ? Eigen::Matrix3d::Identity()
                                                     : Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
-            T_c_w = Pose(R, t);
-            have_pose = true;
+            ransac_pose = Pose(R, t);
         }
     }
-    if (!have_pose) return false;
+    if (!ransac_pose && !prior) return false;
 
-    // Refine on the inliers of the start pose, re-select, refine again: wide-angle bearings join here.
-    classify(points_w, bearings, T_c_w, out);
-    fit_mask_ = out.inlier_mask;
-    refine(points_w, bearings, fit_mask_, T_c_w);
-    classify(points_w, bearings, T_c_w, out);
-    fit_mask_ = out.inlier_mask;
-    refine(points_w, bearings, fit_mask_, T_c_w);
-    out.inliers = classify(points_w, bearings, T_c_w, out);
-    out.T_c_w = T_c_w;
+    // Both starts are refined when there are two (RANSAC's minimal samples of near-planar ground can mislead it,
+    // and a prediction can be off after a jolt); the prediction wins only with kPriorMargin times the inliers.
+    bool have = false;
+    const Pose* starts[2] = {ransac_pose ? &*ransac_pose : nullptr, prior};
+    for (const Pose* start : starts) {
+        if (start == nullptr) continue;
+        Pose T_c_w = *start;
+        // RANSAC's pose already fits its inliers at the threshold; a prediction may err by several pixels.
+        const double widest = start == prior ? 8.0 : 1.0;
+        const int inliers = refine_from(points_w, bearings, widest, T_c_w, candidate_);
+        if (have && inliers <= kPriorMargin * out.inliers) continue;
+        have = true;
+        std::swap(out.inlier_mask, candidate_.inlier_mask);
+        out.rms_error_px = candidate_.rms_error_px;
+        out.inliers = inliers;
+        out.T_c_w = T_c_w;
+    }
     out.ok = out.inliers >= config_.min_inliers;
     return out.ok;
+}
+
+int PnpEstimator::refine_from(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
+                              double widest, Pose& T_c_w, PnpResult& out) {
+    // Inliers selected at `widest` times the threshold first, halved refinement by refinement down to the
+    // configured one (which is applied twice): a start that errs by several pixels still converges, and wide-angle
+    // bearings that RANSAC left out join here.
+    double widen = widest;
+    for (int pass = 0;; ++pass) {
+        classify(points_w, bearings, T_c_w, widen, out);
+        fit_mask_ = out.inlier_mask;
+        refine(points_w, bearings, fit_mask_, T_c_w);
+        if (widen <= 1.0 && pass > 0) break;
+        widen = std::max(1.0, widen / 2);
+    }
+    return classify(points_w, bearings, T_c_w, 1.0, out);
 }
 
 }  // namespace kuupvo::vo

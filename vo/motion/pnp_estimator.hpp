@@ -37,8 +37,13 @@ public:
                 const std::vector<unsigned char>& use, Pose& T_c_w) const;
 
 private:
+    /// Marks the pairs whose angular error is below `widen` times the threshold; returns how many.
     int classify(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
-                 const Pose& T_c_w, PnpResult& out) const;
+                 const Pose& T_c_w, double widen, PnpResult& out) const;
+    /// Refines T_c_w from a start pose, narrowing the inlier threshold from `widest` times the configured one;
+    /// returns the final inlier count.
+    int refine_from(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
+                    double widest, Pose& T_c_w, PnpResult& out);
 
     PnpConfig config_;
     double focal_px_;
@@ -47,6 +52,7 @@ private:
     std::vector<cv::Point2d> fit_image_;
     std::vector<int> ransac_inliers_;
     std::vector<unsigned char> fit_mask_;
+    PnpResult candidate_;
 };
 
 }  // namespace kuupvo::vo

@@ -58,6 +58,11 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks) {
     } else {
         tracks_.clear();
     }
+    // Over the budget (load shedding lowered it): the oldest tracks stay, as they carry the map points.
+    if (static_cast<int>(tracks_.size()) > max_tracks) {
+        std::stable_sort(tracks_.begin(), tracks_.end(), [](const Track& a, const Track& b) { return a.age > b.age; });
+        tracks_.resize(static_cast<std::size_t>(std::max(0, max_tracks)));
+    }
     continued_ = static_cast<int>(tracks_.size());
     image.copyTo(previous_image_);
 

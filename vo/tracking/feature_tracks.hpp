@@ -46,11 +46,13 @@ struct Track {
 
 class FeatureTracks {
 public:
-    /// `matching` is used by describing front-ends only. `max_tracks` bounds the tracks a tracking front-end keeps.
+    /// `matcher` and `matching` serve describing front-ends only; `min_corner_distance_px` keeps new KLT corners off
+    /// the tracked ones.
     FeatureTracks(FeatureFrontEnd& front_end, const DescriptorMatcher& matcher, const MatchingConfig& matching,
                   const CameraModel& camera, double min_corner_distance_px);
 
-    /// Detection (describing front-ends), or optical flow of every track plus corners in the gaps (tracking ones).
+    /// Detection (describing front-ends), or optical flow of every track plus corners in the gaps (tracking ones),
+    /// keeping at most `max_tracks` tracks (the oldest).
     Status find(const cv::Mat& image, int max_tracks);
     /// Describing front-ends: continues tracks by matching, starts tracks from the unmatched features. `predicted`
     /// holds one pixel per track (non-finite where there is no prediction). Tracks that found no feature end.
