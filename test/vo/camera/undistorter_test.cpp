@@ -7,28 +7,17 @@
 #include <opencv2/core.hpp>
 
 #include "common/config/json_visitors.hpp"
+#include "test/support/test_cameras.hpp"
 #include "vo/camera/undistorter.hpp"
 
 using kuupvo::CameraCalibration;
 using kuupvo::CameraModelType;
 using kuupvo::vo::CameraModel;
+using kuupvo::test::imx219_like_fisheye;
 using kuupvo::vo::UndistortConfig;
 using kuupvo::vo::Undistorter;
 
 namespace {
-
-CameraCalibration imx219_like_fisheye() {
-    CameraCalibration c;
-    c.model = CameraModelType::kannala_brandt;
-    c.width = 1280;
-    c.height = 720;
-    c.fx = 460;
-    c.fy = 461;
-    c.cx = 641.5;
-    c.cy = 358.25;
-    c.distortion = {0.02, -0.005, 0.001, -0.0001};
-    return c;
-}
 
 CameraCalibration euroc_radtan() {
     CameraCalibration c;

@@ -5,43 +5,19 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/config/json_visitors.hpp"
+#include "test/support/test_cameras.hpp"
 #include "vo/preprocess/preprocessor.hpp"
 
 using kuupvo::CameraCalibration;
 using kuupvo::CameraModelType;
 using kuupvo::vo::CameraModel;
+using kuupvo::test::fisheye_camera;
+using kuupvo::test::kitti_camera;
 using kuupvo::vo::PreprocessConfig;
 using kuupvo::vo::Preprocessor;
 using kuupvo::vo::UndistortConfig;
 
 namespace {
-
-CameraModel kitti_camera() {
-    CameraCalibration c;
-    c.width = 1226;
-    c.height = 370;
-    c.fx = c.fy = 707.0912;
-    c.cx = 601.8873;
-    c.cy = 183.1104;
-    auto model = CameraModel::create(c);
-    REQUIRE(model.ok());
-    return *model;
-}
-
-CameraModel fisheye_camera() {
-    CameraCalibration c;
-    c.model = CameraModelType::kannala_brandt;
-    c.width = 1280;
-    c.height = 720;
-    c.fx = 460;
-    c.fy = 461;
-    c.cx = 641.5;
-    c.cy = 358.25;
-    c.distortion = {0.02, -0.005, 0.001, -0.0001};
-    auto model = CameraModel::create(c);
-    REQUIRE(model.ok());
-    return *model;
-}
 
 /// A smooth, textured test image of the given size and colour count, the same in every run.
 cv::Mat pattern(cv::Size size, int type) {
