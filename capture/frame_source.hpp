@@ -71,6 +71,11 @@ public:
     /// a video whose container does not say.
     virtual std::optional<std::size_t> frame_count() const = 0;
 
+    /// The rate frames are meant to come at [Hz]: a dataset's from its timestamps, a video's from its container, a
+    /// camera's as requested. The daemon's frame budget follows it (loop.budget_ms 0). nullopt when unknown (a
+    /// dataset of one frame).
+    virtual std::optional<double> nominal_fps() const = 0;
+
     virtual FrameSourceCounters counters() const = 0;
 
     /// A live source's camera state; the replay sources have no device and are always streaming.

@@ -28,6 +28,7 @@ ReconnectingSource::ReconnectingSource(std::string name, const CaptureConfig& co
     : name_(std::move(name)),
       poll_timeout_ms_(config.poll_timeout_ms),
       stall_timeout_s_(config.stall_timeout_s),
+      requested_fps_(config.fps),
       open_(std::move(open)),
       clock_(std::move(clock)),
       backoff_(config.retry) {}

@@ -49,6 +49,8 @@ public:
     const std::string& name() const override { return name_; }
     std::optional<CameraCalibration> calibration() const override { return std::nullopt; }
     std::optional<std::size_t> frame_count() const override { return std::nullopt; }
+    /// capture.fps, the rate asked of the camera.
+    std::optional<double> nominal_fps() const override { return requested_fps_; }
     FrameSourceCounters counters() const override { return counters_; }
     CameraLinkStatus link_status() const override { return status_; }
 
@@ -58,6 +60,7 @@ private:
     std::string name_;
     int poll_timeout_ms_;
     double stall_timeout_s_;
+    double requested_fps_;
     SessionOpener open_;
     LiveClock clock_;
     RetryBackoff backoff_;

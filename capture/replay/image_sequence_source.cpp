@@ -52,6 +52,14 @@ Result<std::unique_ptr<FrameSource>> ImageSequenceSource::create(ImageSequence s
 ImageSequenceSource::ImageSequenceSource(ImageSequence sequence, int imread_flags, cv::Size image_size)
     : sequence_(std::move(sequence)), imread_flags_(imread_flags), image_size_(image_size) {}
 
+std::optional<double> ImageSequenceSource::nominal_fps() const {
+    const auto& images = sequence_.images;
+    if (images.size() < 2) return std::nullopt;
+    const double span_s = seconds_between(images.back().time, images.front().time);
+    if (!(span_s > 0)) return std::nullopt;
+    return static_cast<double>(images.size() - 1) / span_s;
+}
+
 Result<NextFrame> ImageSequenceSource::next(Frame& frame) {
     while (next_index_ < sequence_.images.size()) {
         const std::size_t index = next_index_++;

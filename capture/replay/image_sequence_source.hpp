@@ -40,6 +40,8 @@ public:
     std::optional<CameraCalibration> calibration() const override { return sequence_.calibration; }
     std::optional<Pose> T_b_c() const override { return sequence_.T_b_c; }
     std::optional<std::size_t> frame_count() const override { return sequence_.images.size(); }
+    /// Frames over the time the listed images span.
+    std::optional<double> nominal_fps() const override;
     FrameSourceCounters counters() const override { return counters_; }
 
 private:

@@ -87,6 +87,7 @@ public:
     const std::string& name() const override { return name_; }
     std::optional<CameraCalibration> calibration() const override { return std::nullopt; }
     std::optional<std::size_t> frame_count() const override { return frame_count_; }
+    std::optional<double> nominal_fps() const override { return rate_hz_; }
     FrameSourceCounters counters() const override { return counters_; }
 
 private:

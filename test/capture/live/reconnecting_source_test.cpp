@@ -117,6 +117,7 @@ TEST_CASE("reconnecting source: a camera missing at start is retried with backof
     camera.openings = {{missing, {}}, {missing, {}}, {"", {frame_event()}}};
     ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
     CHECK(source.link_status().link == CameraLink::waiting);
+    CHECK(source.nominal_fps() == doctest::Approx(test_config().fps));  // the rate asked of the camera
 
     Frame frame;
     auto first = source.next(frame);

@@ -32,6 +32,8 @@ TEST_CASE("replay: kitti-mini-straight opens with its frames, times and intrinsi
     FrameSource& kitti = **source;
     CHECK(kitti.name() == "kitti:" + path);
     REQUIRE(kitti.frame_count() == 51u);
+    REQUIRE(kitti.nominal_fps().has_value());
+    CHECK(*kitti.nominal_fps() == doctest::Approx(10.0).epsilon(1e-3));  // times.txt: 0.1 s apart
     CHECK_FALSE(kitti.T_b_c().has_value());
 
     const auto calibration = kitti.calibration();

@@ -412,6 +412,7 @@ TEST_CASE("replay: a plain image folder is read in name order at replay.fps") {
     auto source = open_replay(dir.path(), config);
     REQUIRE_MESSAGE(source.ok(), (source.ok() ? "" : source.message()));
     CHECK((*source)->frame_count() == 3u);
+    CHECK((*source)->nominal_fps() == doctest::Approx(4.0));
     CHECK_FALSE((*source)->calibration().has_value());
     const auto frames = read_all(**source);
     REQUIRE(frames.size() == 3);
@@ -434,6 +435,7 @@ TEST_CASE("replay: a video file is decoded frame by frame") {
     auto source = open_replay(file, ReplayConfig{});
     REQUIRE_MESSAGE(source.ok(), (source.ok() ? "" : source.message()));
     CHECK((*source)->frame_count() == 5u);
+    CHECK((*source)->nominal_fps() == doctest::Approx(25.0));
     const auto frames = read_all(**source);
     REQUIRE(frames.size() == 5);
     for (int i = 0; i < 5; ++i) {
