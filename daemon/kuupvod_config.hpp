@@ -10,6 +10,9 @@
 #include "common/camera_calibration.hpp"
 #include "common/log.hpp"
 #include "common/result.hpp"
+#include "daemon/frame_budget.hpp"
+#include "ipc/frame_ring/frame_ring.hpp"
+#include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "vo/pipeline_config.hpp"
 
 namespace kuupvo::daemon {
@@ -31,12 +34,30 @@ void describe(V& v, LogConfig& c) {
     v.choice("level", c.level, kLogLevelNames);
 }
 
+/// The shared-memory ring the capture thread writes every frame into (ipc/frame_ring). Its slots are sized from
+/// the camera's image size.
+struct FrameRingConfig {
+    std::string name = "/kuupvo-frames";  ///< POSIX shm name: /dev/shm/kuupvo-frames
+    int slots = 8;                        ///< frames the ring holds, [2, 64]
+};
+
+template <class V>
+void describe(V& v, FrameRingConfig& c) {
+    v.field("name", c.name);
+    v.field("slots", c.slots, config::Range<int>{2, 64});
+    const std::string problem = ipc::ring_name_problem(c.name);
+    v.check(problem.empty(), "name", problem);
+}
+
 struct KuupvodConfig {
     LogConfig log;
     CameraCalibration camera;        ///< used when the source brings no calibration of its own
     capture::CaptureConfig capture;  ///< the live camera source
     capture::ReplayConfig replay;
+    FrameRingConfig frame_ring;
+    LoopConfig loop;                 ///< the VO loop's budget per frame and its load shedding
     vo::PipelineConfig vo;
+    ipc::LcmConfig lcm;
 };
 
 template <class V>
@@ -45,7 +66,10 @@ void describe(V& v, KuupvodConfig& c) {
     v.section("camera", c.camera);
     v.section("capture", c.capture);
     v.section("replay", c.replay);
+    v.section("frame_ring", c.frame_ring);
+    v.section("loop", c.loop);
     v.section("vo", c.vo);
+    v.section("lcm", c.lcm);
 }
 
 /// Reads a config document over the built-in defaults.

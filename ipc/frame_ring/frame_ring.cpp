@@ -56,6 +56,13 @@ bool geometry_matches(const FrameRingHeader& h, const FrameRingOptions& o, std::
 
 }  // namespace
 
+std::string ring_name_problem(const std::string& name) {
+    if (name.size() < 2 || name[0] != '/' || name.find('/', 1) != std::string::npos)
+        return "must look like /name (one leading slash, no other)";
+    if (name.size() > 255) return "is longer than 255 bytes";
+    return "";
+}
+
 // --- SharedMapping ---------------------------------------------------------------------------------------------
 
 SharedMapping::SharedMapping(SharedMapping&& other) noexcept { *this = std::move(other); }
@@ -95,8 +102,8 @@ FrameRingSlotHeader& FrameRingWriter::slot(std::uint64_t index) const {
 }
 
 Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::create(const FrameRingOptions& options, std::int64_t now_ns) {
-    if (options.name.size() < 2 || options.name[0] != '/' || options.name.find('/', 1) != std::string::npos)
-        return make_error("frame ring name '" + options.name + "' must look like /name (one leading slash)");
+    if (const std::string problem = ring_name_problem(options.name); !problem.empty())
+        return make_error("frame ring name '" + options.name + "' " + problem);
     if (options.slot_count < 2) return make_error("frame ring " + options.name + ": needs at least 2 slots");
     if (options.slot_payload_bytes == 0) return make_error("frame ring " + options.name + ": slot size is 0");
 

@@ -49,6 +49,10 @@ private:
     std::uint64_t inode_ = 0;
 };
 
+/// Why `name` cannot name a ring (a POSIX shm name is "/name": one leading slash, no other, at most 255 bytes);
+/// empty when it can.
+std::string ring_name_problem(const std::string& name);
+
 class FrameRingWriter {
 public:
     /// Creates the ring, or takes over an existing one of the same geometry (readers stay attached and see the

@@ -37,9 +37,12 @@ struct LcmChannelsConfig {
 };
 
 struct LcmConfig {
+    bool enabled = true;           ///< publish on LCM at all; false: no LCM instance is made (offline replays)
     std::string url;               ///< LCM provider URL; empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
     LcmChannelsConfig channels;
     bool bot_core_pose = false;    ///< also publish each pose as libbot's bot_core.pose_t
+    double status_hz = 1.0;        ///< status messages per second [Hz], [0.1, 10] (DESIGN: 1-2 Hz); the daemon's
+                                   ///< pace for kuupvo.status_t and sd_notify STATUS lines
 };
 
 namespace detail {
@@ -61,9 +64,11 @@ void describe(V& v, LcmChannelsConfig& c) {
 
 template <class V>
 void describe(V& v, LcmConfig& c) {
+    v.field("enabled", c.enabled);
     v.field("url", c.url);
     v.section("channels", c.channels);
     v.field("bot_core_pose", c.bot_core_pose);
+    v.field("status_hz", c.status_hz, config::Range<double>{0.1, 10.0});
 }
 
 /// The URL to open: the configured one, else $LCM_DEFAULT_URL, else kDefaultLcmUrl.
