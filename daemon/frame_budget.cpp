@@ -1,12 +1,14 @@
 #include "daemon/frame_budget.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/log.hpp"
 
 namespace kuupvo::daemon {
 
-Result<FrameBudget> FrameBudget::create(const LoopConfig& config, double camera_fps) {
+namespace {
+Result<std::int64_t> budget_ns_for(const LoopConfig& config, double camera_fps) {
     double budget_ms = config.budget_ms;
     if (budget_ms <= 0) {
         if (!(camera_fps > 0) || !std::isfinite(camera_fps)) {
@@ -15,7 +17,30 @@ Result<FrameBudget> FrameBudget::create(const LoopConfig& config, double camera_
         }
         budget_ms = 1000.0 / camera_fps;
     }
-    return FrameBudget(config.load_shedding, static_cast<std::int64_t>(std::llround(budget_ms * 1e6)));
+    return static_cast<std::int64_t>(std::llround(budget_ms * 1e6));
+}
+}  // namespace
+
+Result<FrameBudget> FrameBudget::create(const LoopConfig& config, double camera_fps) {
+    auto budget_ns = budget_ns_for(config, camera_fps);
+    if (!budget_ns) return budget_ns.error();
+    return FrameBudget(config.load_shedding, *budget_ns, camera_fps);
+}
+
+Status FrameBudget::reconfigure(const LoopConfig& config) {
+    auto budget_ns = budget_ns_for(config, camera_fps_);
+    if (!budget_ns) return budget_ns.error();
+    budget_ns_ = *budget_ns;
+    shedding_ = config.load_shedding;
+    shedding_level_ = shedding_.enabled ? std::min(shedding_level_, shedding_.max_level) : 0;
+    overrun_streak_ = 0;
+    slack_streak_ = 0;
+    return {};
+}
+
+void FrameBudget::start_at(std::int64_t first_sequence) {
+    any_taken_ = true;
+    last_sequence_ = first_sequence - 1;
 }
 
 std::int64_t FrameBudget::take(std::int64_t sequence) {

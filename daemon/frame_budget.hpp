@@ -54,6 +54,14 @@ public:
 
     double budget_ms() const { return static_cast<double>(budget_ns_) * 1e-6; }
 
+    /// A new loop block (a config reload): the budget and the shedding bounds change, the counters stay. The level
+    /// is clamped to the new max_level, and is 0 when shedding is now off. Fails as create() does.
+    Status reconfigure(const LoopConfig& config);
+
+    /// Frames from `first_sequence` on count as captured: the first take() after this counts the frames before its
+    /// own as dropped instead of taking it as the origin. For a loop that knows where its source starts.
+    void start_at(std::int64_t first_sequence);
+
     /// The loop takes frame `sequence` (the source's numbering, rising by one per frame). Returns how many frames it
     /// dropped since the last one it took; the first frame taken sets the origin, so frames before it are not counted.
     /// A sequence at or below the last one (a restarted source) sets a new origin.
@@ -64,15 +72,18 @@ public:
     bool finish(Timestamp started, Timestamp finished);
 
     const LoopCounters& counters() const { return counters_; }
+    const LoadSheddingConfig& load_shedding() const { return shedding_; }
     /// 0 = full quality; rises to config.load_shedding.max_level while frames overrun.
     int shedding_level() const { return shedding_level_; }
 
 private:
-    FrameBudget(LoadSheddingConfig shedding, std::int64_t budget_ns) : shedding_(shedding), budget_ns_(budget_ns) {}
+    FrameBudget(LoadSheddingConfig shedding, std::int64_t budget_ns, double camera_fps)
+        : shedding_(shedding), budget_ns_(budget_ns), camera_fps_(camera_fps) {}
     void update_shedding(bool overrun, std::int64_t took_ns);
 
     LoadSheddingConfig shedding_;
     std::int64_t budget_ns_;
+    double camera_fps_;
     LoopCounters counters_;
     bool any_taken_ = false;
     std::int64_t last_sequence_ = 0;
