@@ -1,28 +1,10 @@
-#include "daemon/replay_run.hpp"
+#include "daemon/run_summary.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
 
 namespace kuupvo::daemon {
-
-void TrajectoryRecorder::add(const vo::Odometry& odometry) {
-    if (odometry.has_pose) {
-        with_pose_.poses.push_back(odometry.T_w_c);
-        with_pose_.stamps.push_back(odometry.capture_time);
-    }
-    all_.poses.push_back(odometry.has_pose ? odometry.T_w_c : (all_.empty() ? Pose() : all_.poses.back()));
-    all_.stamps.push_back(odometry.capture_time);
-}
-
-Status TrajectoryRecorder::write(const std::string& file, TrajectoryFormat format) const {
-    switch (format) {
-        case TrajectoryFormat::tum: return write_tum(file, with_pose_);
-        case TrajectoryFormat::kitti: return write_kitti(file, all_);
-        case TrajectoryFormat::euroc: return write_euroc_csv(file, with_pose_);
-    }
-    return make_error("unknown trajectory format");
-}
 
 void RunSummary::add(const vo::Odometry& odometry) {
     ++frames_;
@@ -37,6 +19,11 @@ void RunSummary::add(const vo::Odometry& odometry) {
     const vo::StageTimes& t = odometry.times;
     const double values[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
     for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].push_back(values[i]);
+}
+
+void RunSummary::set_loop(const LoopCounters& counters, double budget_ms) {
+    loop_ = counters;
+    budget_ms_ = budget_ms;
 }
 
 void RunSummary::set_source(const std::string& name, const capture::FrameSourceCounters& counters) {
@@ -62,9 +49,15 @@ double RunSummary::median_ms(std::size_t stage) const {
 
 std::string RunSummary::report() const {
     std::ostringstream out;
-    char line[200];
+    char line[400];
     out << "kuupvod replay summary\n";
     out << "  source            " << source_ << "\n";
+    std::snprintf(line, sizeof line,
+                  "  loop              %lld captured = %lld processed + %lld dropped; %lld overruns of the %.1f ms "
+                  "budget\n",
+                  static_cast<long long>(loop_.captured), static_cast<long long>(loop_.processed),
+                  static_cast<long long>(loop_.dropped), static_cast<long long>(loop_.overruns), budget_ms_);
+    out << line;
     std::snprintf(line, sizeof line,
                   "  frames            %llu processed, %llu unreadable images skipped\n"
                   "  tracking          %llu tracked, %llu lost, %llu initialising; %llu with a pose (%.1f%%)\n"
@@ -83,31 +76,6 @@ std::string RunSummary::report() const {
         out << line;
     }
     return out.str();
-}
-
-Status run_replay(capture::FrameSource& source, vo::Pipeline& pipeline, TrajectoryRecorder& recorder,
-                  RunSummary& summary, ProgressBar& progress, const std::atomic<bool>& stop) {
-    const std::uint64_t total = source.frame_count().value_or(0);
-    Frame frame;
-    Status status;
-    while (!stop.load()) {
-        auto next = source.next(frame);
-        if (!next) {
-            status = make_error(source.name() + ": " + next.message());
-            break;
-        }
-        if (*next == capture::NextFrame::end_of_stream) break;
-        if (*next == capture::NextFrame::no_frame_yet) continue;
-        // Frames stopped and came back (a camera replugged): what the map held may no longer match.
-        if (*next == capture::NextFrame::frame_after_reconnect) pipeline.reset();
-        const vo::Odometry& odometry = pipeline.process(frame);
-        recorder.add(odometry);
-        summary.add(odometry);
-        progress.update(summary.frames(), total);
-    }
-    progress.finish();
-    summary.set_source(source.name(), source.counters());
-    return status;
 }
 
 }  // namespace kuupvo::daemon
