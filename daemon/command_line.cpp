@@ -5,18 +5,21 @@ namespace kuupvo::daemon {
 const char* usage() {
     return "usage: kuupvod [--config FILE] [--print-config]\n"
            "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime] [--trajectory OUT]\n"
-           "               [--trajectory-format tum|kitti] [--no-progress]\n"
+           "               [--trajectory-format tum|kitti] [--lcm-url URL] [--no-progress]\n"
            "\n"
            "  --config FILE              config file (JSON, see config/README.md); missing keys take their defaults\n"
            "  --print-config             print the effective config after defaults and exit\n"
            "  --replay PATH              replay a dataset: KITTI, EuRoC, TUM, kuupvo-synth folder, image folder or\n"
            "                             video (layout detected, or replay.format); its calibration is used when it\n"
            "                             has one, the config's camera block otherwise\n"
-           "  --pace fast|realtime       fast: every frame as fast as possible (default); realtime: at the\n"
-           "                             dataset's timestamps\n"
+           "  --pace fast|realtime       fast: every frame, each as soon as the last is done (default);\n"
+           "                             realtime: frames at the dataset's timestamps, and the VO loop drops\n"
+           "                             those it has no time for, as on the rover\n"
            "  --trajectory OUT           write the estimated trajectory T_w_c (TUM: only frames with a pose;\n"
            "                             KITTI: one line per frame, the last pose carried over where none)\n"
            "  --trajectory-format F      tum (default) or kitti\n"
+           "  --lcm-url URL              publish on this LCM URL instead of lcm.url (then $LCM_DEFAULT_URL,\n"
+           "                             then udpm://239.255.76.67:7667?ttl=0)\n"
            "  --no-progress              no progress bar even on a terminal\n"
            "  --help                     this text\n";
 }
@@ -36,6 +39,10 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             out.print_config = true;
         } else if (arg == "--no-progress") {
             out.progress = false;
+        } else if (arg == "--lcm-url") {
+            auto v = value("an LCM URL");
+            if (!v) return v.error();
+            out.lcm_url = *v;
         } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory") {
             auto v = value("a path");
             if (!v) return v.error();
@@ -61,12 +68,13 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             return make_error("unknown argument '" + arg + "'");
         }
     }
-    if (out.pace == Pace::realtime && !out.replay_path.empty())
-        return make_error("--pace realtime is not available yet: the realtime daemon loop is the next step; use "
-                          "--pace fast");
     if (!out.trajectory_file.empty() && out.replay_path.empty())
         return make_error("--trajectory needs --replay (live trajectories go out on LCM)");
     return out;
+}
+
+void apply_overrides(const CommandLine& command_line, KuupvodConfig& config) {
+    if (!command_line.lcm_url.empty()) config.lcm.url = command_line.lcm_url;
 }
 
 }  // namespace kuupvo::daemon

@@ -5,6 +5,7 @@
 
 #include "common/result.hpp"
 #include "common/trajectory/trajectory_io.hpp"
+#include "daemon/kuupvod_config.hpp"
 
 namespace kuupvo::daemon {
 
@@ -21,11 +22,15 @@ struct CommandLine {
     Pace pace = Pace::fast;
     std::string trajectory_file;    ///< where to write the estimated trajectory; empty: none
     TrajectoryFormat trajectory_format = TrajectoryFormat::tum;
+    std::string lcm_url;            ///< overrides lcm.url; empty: the config's
     bool progress = true;           ///< a progress bar when stderr is a terminal
 };
 
 /// Parses argv; an error names the bad argument and what was expected.
 Result<CommandLine> parse_command_line(const std::vector<std::string>& args);
+
+/// The command line's settings that override the config file's (--lcm-url), applied to `config`.
+void apply_overrides(const CommandLine& command_line, KuupvodConfig& config);
 
 /// The --help text.
 const char* usage();

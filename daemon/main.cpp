@@ -1,40 +1,24 @@
-// kuupvod: the kuupvo daemon. See README.md and config/README.md; `kuupvod --help` lists the flags.
-#include <atomic>
-#include <csignal>
+// kuupvod: the kuupvo daemon. See README.md and config/README.md; `kuupvod --help` lists the flags. The run itself
+// is daemon/service.cpp; this file checks the command line and the config, opens the source and the pipeline, and
+// writes the results.
 #include <cstdio>
-#include <ctime>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
+#include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
 #include "common/log.hpp"
-#include "common/progress_bar.hpp"
 #include "daemon/command_line.hpp"
 #include "daemon/kuupvod_config.hpp"
-#include "daemon/replay_run.hpp"
+#include "daemon/run_summary.hpp"
+#include "daemon/service.hpp"
+#include "daemon/signals.hpp"
+#include "daemon/trajectory_recorder.hpp"
 #include "vo/pipeline.hpp"
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-extern "C" void request_stop(int) { g_stop.store(true); }
-
-void install_stop_handlers() {
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-}
-
-std::int64_t monotonic_ns() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 int fail(const std::string& message, int code = 1) {
     std::fprintf(stderr, "kuupvod: %s\n", message.c_str());
@@ -51,16 +35,19 @@ int main(int argc, char** argv) {
         std::fputs(daemon::usage(), stdout);
         return 0;
     }
-    // The whole config is checked before any device, file or socket is opened.
+    // The whole config is checked before any device, file, shared memory or socket is opened.
     auto config = daemon::load_config(command_line->config_file);
     if (!config) return fail(config.message());
+    daemon::apply_overrides(*command_line, *config);
     log::set_level(config->log.level);
     if (command_line->print_config) {
         std::printf("%s\n", daemon::config_to_json(*config).dump(2).c_str());
         return 0;
     }
     if (command_line->replay_path.empty())
-        return fail("live capture (V4L2, libcamera) is not built yet: give --replay PATH", 2);
+        return fail("live capture (V4L2, libcamera) is not wired into kuupvod yet: give --replay PATH", 2);
+    // Before any thread starts, so that every thread inherits the mask and the loop alone takes the signals.
+    daemon::block_daemon_signals();
 
     auto source = capture::open_replay(command_line->replay_path, config->replay);
     if (!source) return fail(source.message());
@@ -72,28 +59,28 @@ int main(int argc, char** argv) {
         log::warn("kuupvod", "the camera block holds placeholder intrinsics (camera.calibrated is false): poses "
                              "will be wrong until the camera is calibrated");
     }
-    auto pipeline = vo::Pipeline::create(calibration, config->vo, monotonic_ns);
+    auto pipeline = vo::Pipeline::create(calibration, config->vo, [] { return capture::monotonic_now().ns; });
     if (!pipeline) return fail(pipeline.message());
 
-    install_stop_handlers();
-    daemon::TrajectoryRecorder recorder;
+    command_line->progress = command_line->progress && isatty(STDERR_FILENO);
+    daemon::TrajectoryRecorder trajectory;
     daemon::RunSummary summary;
-    ProgressBar progress("frames", command_line->progress && isatty(STDERR_FILENO));
-    const Status run = daemon::run_replay(**source, **pipeline, recorder, summary, progress, g_stop);
+    const daemon::ServiceResult run = daemon::run_service(std::move(*source), calibration, *config, *command_line,
+                                                          **pipeline, trajectory, summary);
 
     int code = 0;
-    if (!run) code = fail(run.message());
+    if (!run.status) code = fail(run.status.message());
     if (!command_line->trajectory_file.empty()) {
-        if (auto written = recorder.write(command_line->trajectory_file, command_line->trajectory_format); !written) {
+        if (auto written = trajectory.write(command_line->trajectory_file, command_line->trajectory_format);
+            !written) {
             code = fail(written.message());
         } else {
             log::info("kuupvod", log::str("wrote ", command_line->trajectory_format == TrajectoryFormat::tum
-                                                        ? recorder.frames_with_pose()
-                                                        : recorder.frames(),
+                                                        ? trajectory.frames_with_pose()
+                                                        : trajectory.frames(),
                                           " poses to ", command_line->trajectory_file));
         }
     }
     std::fputs(summary.report().c_str(), stdout);
-    if (g_stop.load()) log::info("kuupvod", "stopped by signal");
     return code;
 }

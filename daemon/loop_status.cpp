@@ -1,0 +1,75 @@
+#include "daemon/loop_status.hpp"
+
+#include <cstdio>
+
+namespace kuupvo::daemon {
+
+ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time) {
+    ipc::PoseReport report;
+    report.capture_time = odometry.capture_time;
+    report.publish_time = publish_time;
+    report.frame_sequence = static_cast<std::int64_t>(odometry.sequence);
+    report.T_w_c = odometry.T_w_c;
+    switch (odometry.state) {
+        case vo::TrackingState::initialising: report.tracking_state = ipc::TrackingState::initialising; break;
+        case vo::TrackingState::tracking: report.tracking_state = ipc::TrackingState::tracking; break;
+        case vo::TrackingState::lost: report.tracking_state = ipc::TrackingState::lost; break;
+    }
+    report.scale_is_metric = false;
+    report.reset_counter = static_cast<int>(odometry.reset_counter);
+    report.is_keyframe = odometry.keyframe;
+    report.inlier_count = odometry.inliers;
+    report.quality = static_cast<float>(odometry.quality);
+    return report;
+}
+
+ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, capture::CameraLink link) {
+    if (link != capture::CameraLink::streaming) return ipc::DaemonState::camera_lost;
+    if (!last_frame) return ipc::DaemonState::starting;
+    switch (*last_frame) {
+        case vo::TrackingState::initialising: return ipc::DaemonState::initialising;
+        case vo::TrackingState::tracking: return ipc::DaemonState::tracking;
+        case vo::TrackingState::lost: return ipc::DaemonState::lost;
+    }
+    return ipc::DaemonState::lost;
+}
+
+void StatusPeriod::add(const vo::Odometry& odometry) {
+    const vo::StageTimes& t = odometry.times;
+    const double ms[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
+    for (int i = 0; i < 5; ++i) sum_ms_[i] += ms[i];
+    ++frames_;
+}
+
+ipc::StageTimesMs StatusPeriod::mean_stage_ms() const {
+    if (frames_ == 0) return {};
+    const auto mean = [&](int i) { return static_cast<float>(sum_ms_[i] / static_cast<double>(frames_)); };
+    return ipc::StageTimesMs{mean(0), mean(1), mean(2), mean(3), mean(4)};
+}
+
+double StatusPeriod::fps(Timestamp now) const {
+    const double seconds = seconds_between(now, start_);
+    return frames_ > 0 && seconds > 0 ? static_cast<double>(frames_) / seconds : 0.0;
+}
+
+void StatusPeriod::restart(Timestamp now) {
+    start_ = now;
+    frames_ = 0;
+    for (double& sum : sum_ms_) sum = 0;
+}
+
+std::string status_line(const ipc::StatusReport& report, double fps) {
+    static constexpr const char* kStateNames[] = {"starting", "initialising", "tracking",
+                                                  "lost",     "camera lost",  "stopping"};
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%s: %.1f fps; %lld captured = %lld processed + %lld dropped; %lld overruns of %.1f ms; "
+                  "%.1f ms/frame; shedding %d",
+                  kStateNames[static_cast<int>(report.state)], fps, static_cast<long long>(report.frames_captured),
+                  static_cast<long long>(report.frames_processed), static_cast<long long>(report.frames_dropped),
+                  static_cast<long long>(report.overruns), static_cast<double>(report.loop_budget_ms),
+                  static_cast<double>(report.stage_ms.total), report.load_shedding_level);
+    return line;
+}
+
+}  // namespace kuupvo::daemon

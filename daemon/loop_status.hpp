@@ -1,0 +1,44 @@
+#pragma once
+// What the VO loop reports: each processed frame as a pose report (VO_POSE), and once per status period its health
+// as a status report (VO_STATUS) with a one-line summary that doubles as the sd_notify STATUS= line.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "capture/frame_source.hpp"
+#include "common/timestamp.hpp"
+#include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "vo/pipeline.hpp"
+
+namespace kuupvo::daemon {
+
+/// The pose message of one processed frame. A monocular VO has no metric scale, so scale_is_metric is false.
+ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time);
+
+/// starting until the first frame is processed, camera_lost while a live source has no camera, otherwise the VO's
+/// tracking state of the last frame. The loop itself says stopping in its last report.
+ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, capture::CameraLink link);
+
+/// The frames processed within one status period: the per-stage means VO_STATUS carries and the frame rate.
+class StatusPeriod {
+public:
+    explicit StatusPeriod(Timestamp start) : start_(start) {}
+    void add(const vo::Odometry& odometry);
+    std::uint64_t frames() const { return frames_; }
+    Timestamp start() const { return start_; }
+    ipc::StageTimesMs mean_stage_ms() const;
+    /// Frames processed per second from the period's start to `now`; 0 for an empty period.
+    double fps(Timestamp now) const;
+    /// A new period from `now` on.
+    void restart(Timestamp now);
+
+private:
+    Timestamp start_;
+    std::uint64_t frames_ = 0;
+    double sum_ms_[5] = {0, 0, 0, 0, 0};  ///< preprocess, features, matching, motion, total
+};
+
+/// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame; shedding 0"
+std::string status_line(const ipc::StatusReport& report, double fps);
+
+}  // namespace kuupvo::daemon

@@ -1,0 +1,160 @@
+#include "daemon/vo_loop.hpp"
+
+#include <cstdio>
+
+namespace kuupvo::daemon {
+
+namespace {
+constexpr const char* kLog = "loop";
+
+std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz); }
+}  // namespace
+
+VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget budget, double status_hz,
+               VoLoopSinks sinks, Clock clock)
+    : ring_(ring),
+      pipeline_(pipeline),
+      budget_(std::move(budget)),
+      status_period_ns_(period_ns(status_hz)),
+      sinks_(sinks),
+      clock_(std::move(clock)),
+      started_(clock_()),
+      period_(started_) {
+    // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
+    budget_.start_at(0);
+    set_pipeline_load();
+}
+
+void VoLoop::update_capture(const CaptureState& capture) { capture_ = capture; }
+
+bool VoLoop::process_newest() {
+    std::uint64_t skipped = 0;
+    if (ring_.read_newest(frame_, &skipped) != ipc::FrameRingReader::Read::frame) return false;
+    const std::uint64_t ring_index = frames_consumed_ + skipped;
+    frames_consumed_ = ring_index + 1;
+    process(ring_index);
+    return true;
+}
+
+void VoLoop::process(std::uint64_t ring_index) {
+    budget_.take(static_cast<std::int64_t>(ring_index));
+    if (capture_.reconnected_at && *capture_.reconnected_at <= ring_index &&
+        reset_for_reconnect_at_ != capture_.reconnected_at) {
+        log::info(kLog, "the camera came back: restarting tracking (firewall reset)");
+        pipeline_.reset();
+        reset_for_reconnect_at_ = capture_.reconnected_at;
+    }
+
+    const Timestamp started = clock_();
+    const vo::Odometry& odometry = pipeline_.process(frame_);
+    const Timestamp finished = clock_();
+    budget_.finish(started, finished);
+    set_pipeline_load();
+
+    sinks_.trajectory.add(odometry);
+    sinks_.summary.add(odometry);
+    period_.add(odometry);
+    last_state_ = odometry.state;
+    last_features_ = odometry.features;
+    last_inliers_ = odometry.inliers;
+    if (odometry.keyframe) last_keyframe_rule_ = std::string(vo::rule_name(odometry.keyframe_rule));
+
+    if (sinks_.lcm) {
+        const Timestamp now = clock_();
+        if (auto sent = sinks_.lcm->publish_pose(pose_report(odometry, now)); !sent) {
+            ++publish_failures_;
+            publish_warnings_.warn(now.seconds(), kLog, sent.message());
+        }
+    }
+    if (budget_.counters().processed == 1) {
+        log::info(kLog, "first frame processed: ready");
+        sinks_.notifier.ready();
+    }
+}
+
+void VoLoop::set_pipeline_load() {
+    const int level = budget_.shedding_level();
+    if (level == applied_load_level_) return;
+    const int max_level = budget_.load_shedding().max_level;
+    pipeline_.set_load_level(level, max_level);
+    log::info(kLog, log::str("load shedding level ", level, " of ", max_level,
+                             level > applied_load_level_ ? " (frames overrun the budget)" : " (slack again)"));
+    applied_load_level_ = level;
+}
+
+void VoLoop::tick(Timestamp now) {
+    if (!next_status_ || now >= *next_status_) {
+        publish_status(now, daemon_state(last_state_, capture_.link.link));
+        next_status_ = Timestamp::from_ns(now.ns + status_period_ns_);
+    }
+    sinks_.notifier.watchdog(now, static_cast<std::uint64_t>(budget_.counters().processed));
+}
+
+void VoLoop::publish_status(Timestamp now, ipc::DaemonState state) {
+    const LoopCounters& counters = budget_.counters();
+    ipc::StatusReport report;
+    report.publish_time = now;
+    report.state = state;
+    report.frames_captured = counters.captured;
+    report.frames_processed = counters.processed;
+    report.frames_dropped = counters.dropped;
+    report.overruns = counters.overruns;
+    report.loop_budget_ms = static_cast<float>(budget_.budget_ms());
+    report.stage_ms = period_.mean_stage_ms();
+    report.feature_count = last_features_;
+    report.inlier_count = last_inliers_;
+    report.keyframes = static_cast<std::int64_t>(sinks_.summary.keyframes());
+    report.last_keyframe_rule = last_keyframe_rule_;
+    report.load_shedding_level = budget_.shedding_level();
+    if (auto usage = process_stats_.sample(now)) {
+        report.cpu_percent = static_cast<float>(usage->cpu_percent);
+        report.rss_bytes = usage->rss_bytes;
+    }
+    report.message = status_line(report, period_.fps(now));
+    if (state == ipc::DaemonState::camera_lost && !capture_.link.detail.empty())
+        report.message += "; camera: " + capture_.link.detail;
+    period_.restart(now);
+
+    if (sinks_.lcm) {
+        if (auto sent = sinks_.lcm->publish_status(report); !sent) {
+            ++publish_failures_;
+            publish_warnings_.warn(now.seconds(), kLog, sent.message());
+        }
+    }
+    sinks_.notifier.status(report.message);
+}
+
+Status VoLoop::apply(const LoopConfig& loop, double status_hz) {
+    if (auto reconfigured = budget_.reconfigure(loop); !reconfigured) return reconfigured;
+    set_pipeline_load();
+    status_period_ns_ = period_ns(status_hz);
+    // The next status comes one new period after the last one.
+    if (next_status_) next_status_ = Timestamp::from_ns(period_.start().ns + status_period_ns_);
+    return {};
+}
+
+void VoLoop::finish(Timestamp now) {
+    publish_status(now, ipc::DaemonState::stopping);
+    sinks_.notifier.stopping();
+}
+
+std::string VoLoop::statistics(Timestamp now) const {
+    const LoopCounters& c = budget_.counters();
+    const RunSummary& s = sinks_.summary;
+    const double uptime_s = seconds_between(now, started_);
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "statistics after %.1f s: %lld captured = %lld processed + %lld dropped, %lld overruns of the "
+                  "%.1f ms budget, shedding level %d; %.1f fps; ms per frame (mean): preprocess %.1f, features %.1f, "
+                  "matching %.1f, motion %.1f, total %.1f; %llu tracked, %llu keyframes, %u firewall resets; "
+                  "%llu LCM publish failures",
+                  uptime_s, static_cast<long long>(c.captured), static_cast<long long>(c.processed),
+                  static_cast<long long>(c.dropped), static_cast<long long>(c.overruns), budget_.budget_ms(),
+                  budget_.shedding_level(), uptime_s > 0 ? static_cast<double>(c.processed) / uptime_s : 0.0,
+                  s.mean_ms(0), s.mean_ms(1), s.mean_ms(2), s.mean_ms(3), s.mean_ms(4),
+                  static_cast<unsigned long long>(s.tracked()), static_cast<unsigned long long>(s.keyframes()),
+                  s.resets(), static_cast<unsigned long long>(publish_failures_));
+    return line;
+}
+
+}  // namespace kuupvo::daemon
