@@ -1,0 +1,117 @@
+// kuupvo-listen: prints what kuupvod publishes on LCM (VO_STATUS, and VO_POSE with --poses) and, at the end,
+// whether its counts add up. A C++ consumer for machines without LCM's Python module (Debian 12), used by
+// `make demo`; see --help.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "daemon/kuupvod_config.hpp"
+#include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "ipc/lcm_subscriber/vo_subscriber.hpp"
+#include "tools/listen/listen_tally.hpp"
+
+namespace {
+
+const char* const kUsage =
+    "usage: kuupvo-listen [--config FILE] [--lcm-url URL] [--poses] [--until-stopping] [--idle-timeout S]\n"
+    "                     [--ready-file FILE]\n"
+    "\n"
+    "  --config FILE       kuupvod's config: its lcm block names the URL and the channels\n"
+    "  --lcm-url URL       listen here instead (then lcm.url, $LCM_DEFAULT_URL, udpm://239.255.76.67:7667?ttl=0)\n"
+    "  --poses             print every pose, not only the status messages\n"
+    "  --until-stopping    end when kuupvod's last status (state stopping) arrives; exit 1 unless the counts add\n"
+    "                      up and one pose came per processed frame\n"
+    "  --idle-timeout S    end after S seconds without a message (default: wait until Ctrl-C)\n"
+    "  --ready-file FILE   create FILE once subscribed, so a script can start kuupvod after it\n";
+
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) { g_stop.store(true); }
+
+int fail(const std::string& message, int code = 1) {
+    std::fprintf(stderr, "kuupvo-listen: %s\n", message.c_str());
+    return code;
+}
+
+struct Options {
+    std::string config_file, lcm_url, ready_file;
+    bool poses = false, until_stopping = false;
+    double idle_timeout_s = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace kuupvo;
+    Options options;
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& arg = args[i];
+        const bool has_value = i + 1 < args.size();
+        if (arg == "--help" || arg == "-h") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (arg == "--poses") {
+            options.poses = true;
+        } else if (arg == "--until-stopping") {
+            options.until_stopping = true;
+        } else if ((arg == "--config" || arg == "--lcm-url" || arg == "--ready-file") && has_value) {
+            (arg == "--config" ? options.config_file : arg == "--lcm-url" ? options.lcm_url : options.ready_file) =
+                args[++i];
+        } else if (arg == "--idle-timeout" && has_value) {
+            char* end = nullptr;
+            options.idle_timeout_s = std::strtod(args[++i].c_str(), &end);
+            if (*end != '\0' || !(options.idle_timeout_s > 0))
+                return fail("--idle-timeout: '" + args[i] + "' is not a positive number of seconds\n" + kUsage, 2);
+        } else {
+            return fail("unknown argument or missing value: '" + arg + "'\n" + kUsage, 2);
+        }
+    }
+
+    auto config = daemon::load_config(options.config_file);
+    if (!config) return fail(config.message());
+    const std::string url = ipc::resolve_lcm_url(options.lcm_url.empty() ? config->lcm.url : options.lcm_url);
+    lcm::LCM lcm(url);
+    if (!lcm.good()) return fail("LCM cannot open '" + url + "'");
+
+    listen::ListenTally tally;
+    ipc::VoSubscriber subscriber(lcm, config->lcm.channels,
+                                 {[&](const kuupvo::pose_t& pose) {
+                                      tally.add(pose);
+                                      if (options.poses) std::printf("VO_POSE   %s\n", listen::pose_text(pose).c_str());
+                                  },
+                                  [&](const kuupvo::status_t& status) {
+                                      tally.add(status);
+                                      std::printf("VO_STATUS %s\n", listen::status_text(status).c_str());
+                                      std::fflush(stdout);
+                                  }});
+    struct sigaction action {};
+    action.sa_handler = request_stop;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+    if (!options.ready_file.empty() && !std::ofstream(options.ready_file))
+        return fail(options.ready_file + ": cannot be created");
+    std::fprintf(stderr, "kuupvo-listen: listening on %s (%s, %s)\n", url.c_str(), config->lcm.channels.pose.c_str(),
+                 config->lcm.channels.status.c_str());
+
+    constexpr int kWaitMs = 100;
+    double idle_s = 0;
+    while (!g_stop.load()) {
+        const int handled = lcm.handleTimeout(kWaitMs);
+        if (handled < 0 && !g_stop.load()) return fail("LCM stopped delivering messages from " + url);
+        idle_s = handled > 0 ? 0.0 : idle_s + kWaitMs * 1e-3;
+        if (options.until_stopping && tally.stopping_seen()) break;
+        if (options.idle_timeout_s > 0 && idle_s >= options.idle_timeout_s) break;
+    }
+    std::fputs(tally.report().c_str(), stdout);
+    if (subscriber.undecodable() > 0)
+        std::printf("  %llu messages on these channels did not decode\n",
+                    static_cast<unsigned long long>(subscriber.undecodable()));
+    if (options.until_stopping && !tally.stopping_seen()) return fail("kuupvod's last status never came");
+    return tally.disagreements().empty() ? 0 : 1;
+}
