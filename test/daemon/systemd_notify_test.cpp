@@ -4,59 +4,17 @@
 #include <string>
 #include <vector>
 
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
-
 #include "daemon/systemd_notify.hpp"
 #include "test/support/data.hpp"
+#include "test/support/fake_notify_socket.hpp"
 
 using kuupvo::Timestamp;
 using kuupvo::daemon::SystemdNotifier;
 using kuupvo::daemon::WatchdogPolicy;
+using kuupvo::test::FakeNotifySocket;
 
 namespace {
 constexpr std::int64_t kSecond = 1000000000;
-
-/// A datagram socket standing in for systemd's notify socket; NOTIFY_SOCKET and WATCHDOG_USEC point at it while it
-/// lives.
-class FakeNotifySocket {
-public:
-    FakeNotifySocket(const std::string& path, const char* watchdog_usec) : path_(path) {
-        fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-        sockaddr_un address{};
-        address.sun_family = AF_UNIX;
-        path.copy(address.sun_path, sizeof(address.sun_path) - 1);
-        bound_ = fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
-        setenv("NOTIFY_SOCKET", path.c_str(), 1);
-        setenv("WATCHDOG_USEC", watchdog_usec, 1);
-        unsetenv("WATCHDOG_PID");
-    }
-    ~FakeNotifySocket() {
-        unsetenv("NOTIFY_SOCKET");
-        unsetenv("WATCHDOG_USEC");
-        if (fd_ >= 0) close(fd_);
-        unlink(path_.c_str());
-    }
-    bool bound() const { return bound_; }
-
-    /// Every datagram received so far.
-    std::vector<std::string> received() {
-        std::vector<std::string> out;
-        char buffer[4096];
-        while (true) {
-            const ssize_t n = recv(fd_, buffer, sizeof(buffer), 0);
-            if (n < 0) break;
-            out.emplace_back(buffer, static_cast<std::size_t>(n));
-        }
-        return out;
-    }
-
-private:
-    std::string path_;
-    int fd_ = -1;
-    bool bound_ = false;
-};
 
 Timestamp at_seconds(double s) { return Timestamp::from_seconds(s); }
 }  // namespace

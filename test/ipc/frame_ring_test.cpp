@@ -15,11 +15,13 @@
 #include <opencv2/core.hpp>
 
 #include "ipc/frame_ring/frame_ring.hpp"
+#include "test/support/ring_name.hpp"
 
 using kuupvo::Frame;
 using kuupvo::ipc::FrameRingOptions;
 using kuupvo::ipc::FrameRingReader;
 using kuupvo::ipc::FrameRingWriter;
+using kuupvo::test::RingName;
 
 namespace {
 std::int64_t monotonic_ns() {
@@ -27,15 +29,6 @@ std::int64_t monotonic_ns() {
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
-
-/// A ring name of this test process, removed at the end of the test.
-struct RingName {
-    std::string name;
-    explicit RingName(const char* tag) : name("/kuupvo-test-" + std::to_string(getpid()) + "-" + tag) {
-        FrameRingWriter::unlink(name);
-    }
-    ~RingName() { FrameRingWriter::unlink(name); }
-};
 
 /// Every byte of frame n's image is derived from n, so a torn copy (two frames mixed) is visible.
 Frame pattern_frame(std::uint64_t n, int width = 64, int height = 48) {

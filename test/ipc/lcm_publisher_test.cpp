@@ -4,12 +4,12 @@
 #include <string>
 #include <vector>
 
-#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "common/config/json_visitors.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "test/support/network_namespace.hpp"
 
 using kuupvo::Pose;
 using kuupvo::Timestamp;
@@ -127,14 +127,6 @@ LcmConfig config_with_bot_core(const std::string& url) {
     return config;
 }
 
-/// Root (or a user namespace) may make a private network namespace; probed in a child so nothing here changes.
-bool can_make_network_namespace() {
-    const pid_t child = fork();
-    if (child == 0) _exit(unshare(CLONE_NEWNET) == 0 && system("ip link show lo >/dev/null 2>&1") == 0 ? 0 : 1);
-    int status = 0;
-    return child > 0 && waitpid(child, &status, 0) == child && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
 }  // namespace
 
 TEST_CASE("lcm publisher: pose, status and bot_core pose arrive intact over memq://") {
@@ -217,14 +209,12 @@ TEST_CASE("lcm publisher: the lcm block is read strictly") {
 }
 
 TEST_CASE("lcm publisher: end to end over udpm multicast in a private network namespace" *
-          doctest::skip(!can_make_network_namespace())) {
+          doctest::skip(!kuupvo::test::can_make_network_namespace())) {
     // The child gets a network namespace of its own with multicast on loopback, so nothing leaves this test.
     const pid_t child = fork();
     REQUIRE(child >= 0);
     if (child == 0) {
-        if (unshare(CLONE_NEWNET) != 0) _exit(10);
-        if (system("ip link set lo up && ip link set lo multicast on && ip route add 239.255.76.67/32 dev lo") != 0)
-            _exit(11);
+        if (!kuupvo::test::enter_private_multicast_namespace()) _exit(10);
         const LcmConfig config = config_with_bot_core("udpm://239.255.76.67:7667?ttl=0");
         auto publisher = LcmPublisher::create(config);
         if (!publisher.ok()) _exit(12);
