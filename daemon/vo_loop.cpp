@@ -77,8 +77,7 @@ void VoLoop::set_pipeline_load() {
     if (level == applied_load_level_) return;
     const int max_level = budget_.load_shedding().max_level;
     pipeline_.set_load_level(level, max_level);
-    log::info(kLog, log::str("load shedding level ", level, " of ", max_level,
-                             level > applied_load_level_ ? " (frames overrun the budget)" : " (slack again)"));
+    log::info(kLog, log::str("load shedding level ", level, " of ", max_level));
     applied_load_level_ = level;
 }
 

@@ -156,3 +156,51 @@ TEST_CASE("frame budget: the loop block is read strictly") {
     REQUIRE_FALSE(bad.ok());
     CHECK(bad.message().find("loop.load_shedding.max_level") != std::string::npos);
 }
+
+TEST_CASE("frame budget: a reload changes the budget and the shedding bounds, and keeps the counters") {
+    LoopConfig config;
+    config.load_shedding.enabled = true;
+    config.load_shedding.max_level = 3;
+    config.load_shedding.overruns_to_raise = 1;
+    auto budget = FrameBudget::create(config, 20.0);
+    REQUIRE(budget.ok());
+    simulate(*budget, 50, 10, [](int) { return 200; });
+    REQUIRE(budget->shedding_level() == 3);
+    const auto counters = budget->counters();
+
+    LoopConfig lower = config;
+    lower.budget_ms = 250;
+    lower.load_shedding.max_level = 1;
+    REQUIRE(budget->reconfigure(lower).ok());
+    CHECK(budget->budget_ms() == doctest::Approx(250.0));
+    CHECK(budget->shedding_level() == 1);  // clamped to the new max_level
+    CHECK(budget->counters().processed == counters.processed);
+    CHECK(budget->counters().overruns == counters.overruns);
+
+    LoopConfig off;  // shedding off, budget from the camera rate again
+    REQUIRE(budget->reconfigure(off).ok());
+    CHECK(budget->shedding_level() == 0);
+    CHECK(budget->budget_ms() == doctest::Approx(50.0));
+}
+
+TEST_CASE("frame budget: a reload that needs a frame rate the source lacks is refused and changes nothing") {
+    LoopConfig fixed;
+    fixed.budget_ms = 80;
+    auto budget = FrameBudget::create(fixed, 0.0);  // a source without a frame rate
+    REQUIRE(budget.ok());
+    auto refused = budget->reconfigure(LoopConfig{});
+    REQUIRE_FALSE(refused.ok());
+    CHECK(refused.message().find("loop.budget_ms") != std::string::npos);
+    CHECK(budget->budget_ms() == doctest::Approx(80.0));
+}
+
+TEST_CASE("frame budget: start_at counts the frames before the first take as dropped") {
+    auto budget = FrameBudget::create(LoopConfig{}, 20.0);
+    REQUIRE(budget.ok());
+    budget->start_at(0);
+    CHECK(budget->take(3) == 3);
+    budget->finish(Timestamp::from_ns(0), Timestamp::from_ns(10 * kMs));
+    CHECK(budget->counters().captured == 4);
+    CHECK(budget->counters().dropped == 3);
+    CHECK(budget->counters().processed == 1);
+}

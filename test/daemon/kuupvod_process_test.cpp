@@ -1,0 +1,251 @@
+// kuupvod as a whole program: signals, systemd's notify protocol, a bad config, and LCM end to end. Each test runs
+// build/bin/kuupvod on kitti-mini-straight (51 frames at 10 Hz) at realtime pace, with its own frame ring.
+#include <doctest/doctest.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include "common/trajectory/trajectory_io.hpp"
+#include "ipc/lcm_subscriber/vo_subscriber.hpp"
+#include "test/support/child_process.hpp"
+#include "test/support/data.hpp"
+#include "test/support/fake_notify_socket.hpp"
+#include "test/support/network_namespace.hpp"
+#include "test/support/ring_name.hpp"
+
+namespace fs = std::filesystem;
+using kuupvo::test::built_program;
+using kuupvo::test::ChildProcess;
+using kuupvo::test::read_text;
+
+namespace {
+const bool kHaveKitti = kuupvo::test::has_data("kitti-mini-straight");
+constexpr int kKittiFrames = 51;
+constexpr const char* kMulticastUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+/// config/kitti.json with this test's frame ring and LCM URL, and `patch` merged over it.
+std::string write_config(const kuupvo::test::TempDir& dir, const kuupvo::test::RingName& ring, const std::string& url,
+                         const nlohmann::json& patch = nlohmann::json::object()) {
+    nlohmann::json config = nlohmann::json::parse(read_text(kuupvo::test::source_path("config/kitti.json")));
+    config["frame_ring"]["name"] = ring.name;
+    config["lcm"]["url"] = url;
+    config.merge_patch(patch);
+    const std::string file = dir.file("kuupvod.json");
+    kuupvo::test::write_file(file, config.dump(2));
+    return file;
+}
+
+std::vector<std::string> kuupvod_replay(const std::string& config, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> argv{built_program("kuupvod"), "--config", config, "--replay",
+                                  kuupvo::test::data_path("kitti-mini-straight"), "--pace", "realtime"};
+    argv.insert(argv.end(), more.begin(), more.end());
+    return argv;
+}
+
+/// The counts of the summary's "loop" line: captured, processed, dropped, overruns; empty when it is missing.
+std::vector<long> loop_counts(const std::string& summary) {
+    const auto at = summary.find("  loop ");
+    long captured = 0, processed = 0, dropped = 0, overruns = 0;
+    if (at == std::string::npos ||
+        std::sscanf(summary.c_str() + at, " loop %ld captured = %ld processed + %ld dropped; %ld overruns", &captured,
+                    &processed, &dropped, &overruns) != 4)
+        return {};
+    return {captured, processed, dropped, overruns};
+}
+
+/// The summary's count of frames with a pose ("...; 32 with a pose (97.0%)"); -1 when it is missing.
+long frames_with_pose(const std::string& summary) {
+    const auto at = summary.find(" with a pose");
+    if (at == std::string::npos) return -1;
+    const auto start = summary.find_last_of(' ', at - 1);
+    return std::stol(summary.substr(start + 1, at - start - 1));
+}
+
+/// Messages that start with `prefix`.
+int count_of(const std::vector<std::string>& messages, const std::string& prefix) {
+    int n = 0;
+    for (const auto& m : messages) n += m.rfind(prefix, 0) == 0 ? 1 : 0;
+    return n;
+}
+}  // namespace
+
+TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before it, STOPPING, exit 0, a whole "
+          "trajectory" * doctest::skip(!kHaveKitti)) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("sigterm");
+    kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
+    REQUIRE(notify.bound());
+    const std::string lcm_log = dir.file("vo.lcmlog");
+    const std::string config = write_config(dir, ring, "file://" + lcm_log + "?mode=w");
+    ChildProcess kuupvod(kuupvod_replay(config, {"--trajectory", dir.file("estimate.tum")}), dir.file("stdout"),
+                         dir.file("stderr"));
+
+    std::vector<std::string> messages = notify.receive_until("READY=1", 60.0);
+    REQUIRE_MESSAGE(!messages.empty(), read_text(dir.file("stderr")));
+    REQUIRE_MESSAGE(messages.back() == "READY=1", read_text(dir.file("stderr")));
+    // Two pings after READY: the watchdog is fed while frames get processed.
+    for (int ping = 0; ping < 2; ++ping) {
+        auto more = notify.receive_until("WATCHDOG=1", 10.0);
+        messages.insert(messages.end(), more.begin(), more.end());
+        REQUIRE_MESSAGE(messages.back() == "WATCHDOG=1", read_text(dir.file("stderr")));
+    }
+
+    // A second kuupvod on the same ring is refused while this one writes it.
+    {
+        const std::string second_config = dir.file("second.json");
+        kuupvo::test::write_file(second_config, read_text(config));
+        nlohmann::json second = nlohmann::json::parse(read_text(second_config));
+        second["lcm"]["url"] = "memq://";
+        kuupvo::test::write_file(second_config, second.dump());
+        ChildProcess intruder(kuupvod_replay(second_config), dir.file("second.stdout"), dir.file("second.stderr"));
+        std::optional<int> code;
+        for (int waited = 0; waited < 600 && !code; ++waited) {
+            code = intruder.wait_exit(0.1);
+            auto more = notify.received();  // the notify socket's queue is short: keep reading it, as systemd does
+            messages.insert(messages.end(), more.begin(), more.end());
+        }
+        CHECK(code == std::optional<int>(1));
+        CHECK(read_text(dir.file("second.stderr")).find("frame_ring.name: " + ring.name + " is being written by") !=
+              std::string::npos);
+    }
+
+    REQUIRE(kuupvod.send(SIGTERM));
+    const auto code = kuupvod.wait_exit(60.0);
+    const std::string err = read_text(dir.file("stderr"));
+    REQUIRE_MESSAGE(code.has_value(), err);
+    CHECK_MESSAGE(*code == 0, err);
+    auto after = notify.received();
+    messages.insert(messages.end(), after.begin(), after.end());
+    CHECK(count_of(messages, "STATUS=") >= 2);  // starting, then at least one period while running, stopping
+    CHECK(count_of(messages, "WATCHDOG=1") >= 3);
+    REQUIRE(!messages.empty());
+    CHECK(messages.back() == "STOPPING=1");
+    CHECK(err.find("SIGTERM: stopping") != std::string::npos);
+
+    // Stopped mid-run: fewer frames captured than the dataset has, every one accounted for.
+    const std::string summary = read_text(dir.file("stdout"));
+    const std::vector<long> counts = loop_counts(summary);
+    REQUIRE_MESSAGE(counts.size() == 4, summary);
+    CHECK(counts[0] < kKittiFrames);
+    CHECK(counts[0] == counts[1] + counts[2]);
+    // The trajectory file is complete and parses: one line per processed frame with a pose.
+    auto estimate = kuupvo::read_trajectory(dir.file("estimate.tum"), kuupvo::TrajectoryFormat::tum);
+    REQUIRE_MESSAGE(estimate.ok(), estimate.message());
+    CHECK(static_cast<long>(estimate->size()) == frames_with_pose(summary));
+    CHECK(!estimate->empty());
+    CHECK(static_cast<long>(estimate->size()) <= counts[1]);
+    // What a good config opens: the ring stays for its readers, LCM wrote its log.
+    CHECK(ring.exists());
+    CHECK(fs::exists(lcm_log));
+}
+
+TEST_CASE("kuupvod: a bad config exits non-zero naming the key paths, before the ring or LCM exist") {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("badconfig");
+    const std::string lcm_log = dir.file("vo.lcmlog");
+    nlohmann::json config;
+    config["frame_ring"]["name"] = ring.name;
+    config["lcm"]["url"] = "file://" + lcm_log + "?mode=w";  // LCM would create this file at once
+    config["loop"]["budget_ms"] = -5;
+    config["lcm"]["status_hz"] = 50;
+    kuupvo::test::write_file(dir.file("bad.json"), config.dump());
+    ChildProcess kuupvod({built_program("kuupvod"), "--config", dir.file("bad.json"), "--replay", dir.path(),
+                          "--pace", "realtime"},
+                         dir.file("stdout"), dir.file("stderr"));
+    const auto code = kuupvod.wait_exit(60.0);
+    REQUIRE(code.has_value());
+    CHECK(*code == 1);
+    const std::string err = read_text(dir.file("stderr"));
+    CHECK_MESSAGE(err.find("loop.budget_ms: -5 is not in") != std::string::npos, err);
+    CHECK_MESSAGE(err.find("lcm.status_hz: 50 is not in") != std::string::npos, err);
+    CHECK_FALSE(ring.exists());
+    CHECK_FALSE(fs::exists(lcm_log));
+}
+
+TEST_CASE("kuupvod: VO_POSE for every processed frame and VO_STATUS counts that add up, over LCM multicast in a "
+          "private network namespace [skipped unless this process may unshare -n, e.g. as root]" *
+          doctest::skip(!kHaveKitti || !kuupvo::test::can_make_network_namespace())) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("lcm");
+    const std::string config = write_config(dir, ring, kMulticastUrl);
+    const std::string received = dir.file("received");
+
+    // The child enters a network namespace of its own (so nothing leaves this test), subscribes, then runs kuupvod
+    // in it and writes down every message until kuupvod's last status has come.
+    const pid_t child = fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+        if (!kuupvo::test::enter_private_multicast_namespace()) _exit(10);
+        lcm::LCM lcm(kMulticastUrl);
+        if (!lcm.good()) _exit(11);
+        int exit_code = -1;
+        {
+            std::ofstream out(received);
+            bool stopping = false;
+            kuupvo::ipc::VoSubscriber subscriber(
+                lcm, kuupvo::ipc::LcmChannelsConfig{},
+                {[&](const kuupvo::pose_t& p) { out << "pose " << p.frame_sequence << "\n"; },
+                 [&](const kuupvo::status_t& s) {
+                     out << "status " << int(s.state) << " " << s.frames_captured << " " << s.frames_processed << " "
+                         << s.frames_dropped << " " << s.overruns << "\n";
+                     stopping = s.state == kuupvo::status_t::STATE_STOPPING;
+                 }});
+            ChildProcess kuupvod(kuupvod_replay(config), dir.file("stdout"), dir.file("stderr"));
+            for (int waited_ms = 0; waited_ms < 120'000 && !(stopping && exit_code >= 0); waited_ms += 50) {
+                lcm.handleTimeout(50);
+                if (exit_code < 0) exit_code = kuupvod.wait_exit(0).value_or(-1);
+            }
+            out << "exit " << exit_code << "\n";
+        }
+        _exit(0);
+    }
+    int status = 0;
+    REQUIRE(waitpid(child, &status, 0) == child);
+    REQUIRE(WIFEXITED(status));
+    REQUIRE_MESSAGE(WEXITSTATUS(status) == 0, "10: no namespace or multicast route; 11: LCM did not open");
+
+    std::vector<long> pose_sequences;
+    std::vector<std::vector<long>> statuses;  // state, captured, processed, dropped, overruns
+    int exit_code = -1;
+    std::istringstream lines(read_text(received));
+    for (std::string kind; lines >> kind;) {
+        if (kind == "pose") {
+            long sequence = 0;
+            lines >> sequence;
+            pose_sequences.push_back(sequence);
+        } else if (kind == "status") {
+            std::vector<long> s(5);
+            for (long& v : s) lines >> v;
+            statuses.push_back(s);
+        } else if (kind == "exit") {
+            lines >> exit_code;
+        }
+    }
+    const std::string err = read_text(dir.file("stderr"));
+    CHECK_MESSAGE(exit_code == 0, err);
+    REQUIRE_MESSAGE(statuses.size() >= 3, err);  // about 5 s at 1 Hz, and the last one
+    for (const auto& s : statuses) CHECK(s[1] == s[2] + s[3]);
+    const std::vector<long>& last = statuses.back();
+    CHECK(last[0] == int{kuupvo::status_t::STATE_STOPPING});
+    CHECK(last[1] == kKittiFrames);                                 // every frame captured
+    CHECK(last[2] == static_cast<long>(pose_sequences.size()));     // a VO_POSE per processed frame
+    for (std::size_t i = 1; i < pose_sequences.size(); ++i) CHECK(pose_sequences[i] > pose_sequences[i - 1]);
+    REQUIRE(!pose_sequences.empty());
+    CHECK(pose_sequences.front() == 0);
+    CHECK(pose_sequences.back() == kKittiFrames - 1);  // the loop ends on the newest frame
+    // The daemon's own summary agrees with what went out.
+    CHECK(loop_counts(read_text(dir.file("stdout"))) == std::vector<long>{last[1], last[2], last[3], last[4]});
+    MESSAGE("kitti-mini-straight at realtime pace: ", last[1], " captured, ", last[2], " processed, ", last[3],
+            " dropped, ", last[4], " overruns");
+}
