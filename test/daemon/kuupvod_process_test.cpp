@@ -80,8 +80,8 @@ int count_of(const std::vector<std::string>& messages, const std::string& prefix
 }
 }  // namespace
 
-TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before it, STOPPING, exit 0, a whole "
-          "trajectory" * doctest::skip(!kHaveKitti)) {
+TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 logs; SIGTERM mid-run: STOPPING, "
+          "exit 0, a whole trajectory" * doctest::skip(!kHaveKitti)) {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("sigterm");
     kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
@@ -94,6 +94,13 @@ TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before 
     std::vector<std::string> messages = notify.receive_until("READY=1", 60.0);
     REQUIRE_MESSAGE(!messages.empty(), read_text(dir.file("stderr")));
     REQUIRE_MESSAGE(messages.back() == "READY=1", read_text(dir.file("stderr")));
+    // SIGHUP with a changed file: the loop budget changes live, the VO's feature count needs a restart.
+    nlohmann::json changed = nlohmann::json::parse(read_text(config));
+    changed["loop"]["budget_ms"] = 150;
+    changed["vo"]["features"]["max_features"] = 500;
+    kuupvo::test::write_file(config, changed.dump(2));
+    REQUIRE(kuupvod.send(SIGHUP));
+    REQUIRE(kuupvod.send(SIGUSR1));
     // Two pings after READY: the watchdog is fed while frames get processed.
     for (int ping = 0; ping < 2; ++ping) {
         auto more = notify.receive_until("WATCHDOG=1", 10.0);
@@ -104,8 +111,7 @@ TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before 
     // A second kuupvod on the same ring is refused while this one writes it.
     {
         const std::string second_config = dir.file("second.json");
-        kuupvo::test::write_file(second_config, read_text(config));
-        nlohmann::json second = nlohmann::json::parse(read_text(second_config));
+        nlohmann::json second = nlohmann::json::parse(read_text(config));
         second["lcm"]["url"] = "memq://";
         kuupvo::test::write_file(second_config, second.dump());
         ChildProcess intruder(kuupvod_replay(second_config), dir.file("second.stdout"), dir.file("second.stderr"));
@@ -132,6 +138,10 @@ TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before 
     REQUIRE(!messages.empty());
     CHECK(messages.back() == "STOPPING=1");
     CHECK(err.find("SIGTERM: stopping") != std::string::npos);
+    CHECK_MESSAGE(err.find("SIGHUP: reloaded " + config + "; applied now: loop.budget_ms; these take effect only "
+                           "after a restart: vo.features.max_features") != std::string::npos,
+                  err);
+    CHECK(err.find("statistics after ") != std::string::npos);
 
     // Stopped mid-run: fewer frames captured than the dataset has, every one accounted for.
     const std::string summary = read_text(dir.file("stdout"));
@@ -139,6 +149,7 @@ TEST_CASE("kuupvod: SIGTERM mid-run: READY, STATUS and periodic WATCHDOG before 
     REQUIRE_MESSAGE(counts.size() == 4, summary);
     CHECK(counts[0] < kKittiFrames);
     CHECK(counts[0] == counts[1] + counts[2]);
+    CHECK(summary.find("overruns of the 150.0 ms budget") != std::string::npos);  // the reloaded budget
     // The trajectory file is complete and parses: one line per processed frame with a pose.
     auto estimate = kuupvo::read_trajectory(dir.file("estimate.tum"), kuupvo::TrajectoryFormat::tum);
     REQUIRE_MESSAGE(estimate.ok(), estimate.message());
