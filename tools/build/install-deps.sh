@@ -4,7 +4,7 @@
 set -eu
 PACKAGES="g++ make pkg-config libopencv-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
 liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev libceres-dev \
-python3 python3-matplotlib python3-numpy"
+python3 python3-matplotlib python3-numpy iproute2"
 # lcm-spy's types are compiled to a jar: any JDK will do, Debian's default one when none is there.
 command -v javac >/dev/null 2>&1 || PACKAGES="$PACKAGES default-jdk-headless"
 
