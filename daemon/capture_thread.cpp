@@ -84,7 +84,6 @@ void CaptureThread::run() {
     while (!handoff_.stopped()) {
         auto next = source_->next(frame);
         state_.link = source_->link_status();
-        state_.counters = source_->counters();
         if (!next) {
             state_.end = make_error(source_->name() + ": " + next.message());
             break;

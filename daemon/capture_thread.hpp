@@ -23,11 +23,10 @@
 
 namespace kuupvo::daemon {
 
-/// What the capture thread knows besides the frames: its source's state, where it stands, how it ended.
+/// What the capture thread knows besides the frames: its camera link, where it stands, how it ended.
 struct CaptureState {
     std::uint64_t frames_written = 0;     ///< frames written into the ring so far
     capture::CameraLinkStatus link;       ///< the source's camera link (replay: always streaming)
-    capture::FrameSourceCounters counters;
     /// Ring index of the first frame after the camera came back; the VO loop resets tracking when it reaches it.
     std::optional<std::uint64_t> reconnected_at;
     bool finished = false;                ///< the source ended, failed, or the thread was stopped

@@ -65,11 +65,11 @@ int main(int argc, char** argv) {
     command_line->progress = command_line->progress && isatty(STDERR_FILENO);
     daemon::TrajectoryRecorder trajectory;
     daemon::RunSummary summary;
-    const daemon::ServiceResult run = daemon::run_service(std::move(*source), calibration, *config, *command_line,
-                                                          **pipeline, trajectory, summary);
+    const Status run = daemon::run_service(std::move(*source), calibration, *config, *command_line, **pipeline,
+                                           trajectory, summary);
 
     int code = 0;
-    if (!run.status) code = fail(run.status.message());
+    if (!run) code = fail(run.message());
     if (!command_line->trajectory_file.empty()) {
         if (auto written = trajectory.write(command_line->trajectory_file, command_line->trajectory_format);
             !written) {

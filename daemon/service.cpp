@@ -77,23 +77,23 @@ void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLo
 
 }  // namespace
 
-ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const CameraCalibration& calibration,
-                          KuupvodConfig config, const CommandLine& command_line, vo::Pipeline& pipeline,
-                          TrajectoryRecorder& trajectory, RunSummary& summary) {
+Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCalibration& calibration,
+                   KuupvodConfig config, const CommandLine& command_line, vo::Pipeline& pipeline,
+                   TrajectoryRecorder& trajectory, RunSummary& summary) {
     const VoLoop::Clock clock = [] { return capture::monotonic_now(); };
     SystemdNotifier notifier = SystemdNotifier::from_environment();
     const std::string source_name = source->name();
     const std::uint64_t total_frames = source->frame_count().value_or(0);
 
     auto budget = FrameBudget::create(config.loop, source->nominal_fps().value_or(0.0));
-    if (!budget) return {budget.error()};
+    if (!budget) return budget.error();
 
     std::unique_ptr<ipc::LcmPublisher> lcm;
     if (config.lcm.enabled) {
         auto opened = ipc::LcmPublisher::create(config.lcm);
         if (!opened) {
-            return {make_error(opened.message() +
-                               (command_line.lcm_url.empty() ? std::string() : " (given with --lcm-url)"))};
+            return make_error(opened.message() +
+                              (command_line.lcm_url.empty() ? std::string() : " (given with --lcm-url)"));
         }
         lcm = std::move(*opened);
         log::info(kLog, "publishing on LCM at " + lcm->url() + ": " + config.lcm.channels.pose + ", " +
@@ -103,14 +103,14 @@ ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const Ca
         log::info(kLog, "LCM is off (lcm.enabled is false)");
     }
 
-    if (auto unclaimed = check_ring_unclaimed(config.frame_ring.name, clock()); !unclaimed) return {unclaimed};
+    if (auto unclaimed = check_ring_unclaimed(config.frame_ring.name, clock()); !unclaimed) return unclaimed;
     const ipc::FrameRingOptions ring_options{config.frame_ring.name,
                                              static_cast<std::uint32_t>(config.frame_ring.slots),
                                              slot_payload_bytes(calibration, config)};
     auto writer = ipc::FrameRingWriter::create(ring_options, clock().ns);
-    if (!writer) return {writer.error()};
+    if (!writer) return writer.error();
     auto reader = ipc::FrameRingReader::open(ring_options.name);
-    if (!reader) return {reader.error()};
+    if (!reader) return reader.error();
 
     VoLoop loop(**reader, pipeline, std::move(*budget), config.lcm.status_hz,
                 VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock);
@@ -118,7 +118,6 @@ ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const Ca
                              " pace through the frame ring ", ring_options.name, "; budget ",
                              loop.budget().budget_ms(), " ms per frame"));
 
-    ServiceResult result;
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line.progress);
     CaptureThread capture(std::move(source), **writer, handoff, command_line.pace, clock);
@@ -128,7 +127,6 @@ ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const Ca
         if (signals.reload) reload_config(command_line, config, loop);
         if (signals.stop) {
             log::info(kLog, std::string(signals.stop_signal == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping");
-            result.stopped_by_signal = true;
             break;
         }
         // Read before the ring: when the capture thread had finished by now, every frame it wrote is in the ring.
@@ -150,8 +148,7 @@ ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const Ca
     progress.finish();
     summary.set_source(capture.source().name(), capture.source().counters());
     summary.set_loop(loop.budget().counters(), loop.budget().budget_ms());
-    result.status = handoff.state().end;
-    return result;
+    return handoff.state().end;
 }
 
 }  // namespace kuupvo::daemon

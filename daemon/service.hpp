@@ -16,18 +16,14 @@
 
 namespace kuupvo::daemon {
 
-struct ServiceResult {
-    Status status;                  ///< a source, ring or LCM error that ended or prevented the run
-    bool stopped_by_signal = false;
-};
-
 /// Runs until the source ends or fails, or SIGTERM/SIGINT arrives. block_daemon_signals() must have run first.
 /// `config` is the one the source and pipeline were made from (command-line overrides applied), `calibration` the
 /// one the pipeline uses (it sizes the ring's slots). The trajectory and summary hold every processed frame, also
 /// when the run ends with an error. Opens LCM (when lcm.enabled) before it creates the ring, and fails without
 /// touching the ring when another live process writes it.
-ServiceResult run_service(std::unique_ptr<capture::FrameSource> source, const CameraCalibration& calibration,
-                          KuupvodConfig config, const CommandLine& command_line, vo::Pipeline& pipeline,
-                          TrajectoryRecorder& trajectory, RunSummary& summary);
+/// Returns the source, ring or LCM error that ended or prevented the run; a stop by signal is a success.
+Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCalibration& calibration,
+                   KuupvodConfig config, const CommandLine& command_line, vo::Pipeline& pipeline,
+                   TrajectoryRecorder& trajectory, RunSummary& summary);
 
 }  // namespace kuupvo::daemon
