@@ -70,15 +70,16 @@ int main(int argc, char** argv) {
 
     int code = 0;
     if (!run) code = fail(run.message());
-    if (!command_line->trajectory_file.empty()) {
-        if (auto written = trajectory.write(command_line->trajectory_file, command_line->trajectory_format);
-            !written) {
+    const std::string& trajectory_file = command_line->trajectory_file;
+    const std::size_t lines = trajectory.lines(command_line->trajectory_format);
+    if (!trajectory_file.empty() && lines == 0) {
+        // Stopped before the VO initialised, or it never did: the summary says so; no empty file is left behind.
+        log::warn("kuupvod", "no processed frame has a pose: nothing written to " + trajectory_file);
+    } else if (!trajectory_file.empty()) {
+        if (auto written = trajectory.write(trajectory_file, command_line->trajectory_format); !written) {
             code = fail(written.message());
         } else {
-            log::info("kuupvod", log::str("wrote ", command_line->trajectory_format == TrajectoryFormat::tum
-                                                        ? trajectory.frames_with_pose()
-                                                        : trajectory.frames(),
-                                          " poses to ", command_line->trajectory_file));
+            log::info("kuupvod", log::str("wrote ", lines, " poses to ", trajectory_file));
         }
     }
     std::fputs(summary.report().c_str(), stdout);

@@ -19,6 +19,10 @@ public:
     /// Lines a KITTI file gets.
     std::size_t frames() const { return all_.size(); }
     std::size_t frames_with_pose() const { return with_pose_.size(); }
+    /// Lines a file of this format gets.
+    std::size_t lines(TrajectoryFormat format) const {
+        return format == TrajectoryFormat::kitti ? frames() : frames_with_pose();
+    }
 
 private:
     Trajectory with_pose_;  ///< frames that have a pose, stamped

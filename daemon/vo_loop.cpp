@@ -51,6 +51,17 @@ void VoLoop::process(std::uint64_t ring_index) {
     budget_.finish(started, finished);
     set_pipeline_load();
 
+    if (odometry.state != vo::TrackingState::tracking && !pipeline_.last_error().empty()) {
+        // Why frames are not tracked (a wrong calibration, too little texture) must show, but not once a frame.
+        std::uint64_t withheld = 0;
+        if (untracked_reports_.allow(finished.seconds(), withheld)) {
+            log::write(odometry.state == vo::TrackingState::lost ? log::Level::warn : log::Level::info, kLog,
+                       log::str("frame ", odometry.sequence, " ", vo::state_name(odometry.state), ": ",
+                                pipeline_.last_error(),
+                                withheld ? log::str(" (", withheld, " more untracked frames since the last report)")
+                                         : std::string()));
+        }
+    }
     sinks_.trajectory.add(odometry);
     sinks_.summary.add(odometry);
     period_.add(odometry);

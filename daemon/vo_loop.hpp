@@ -97,6 +97,7 @@ private:
     ProcessStats process_stats_;
     std::uint64_t publish_failures_ = 0;
     log::Throttle publish_warnings_{5.0};
+    log::Throttle untracked_reports_{5.0};
 };
 
 }  // namespace kuupvo::daemon

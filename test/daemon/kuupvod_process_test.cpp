@@ -1,5 +1,5 @@
-// kuupvod as a whole program: signals, systemd's notify protocol, a bad config, and LCM end to end. Each test runs
-// build/bin/kuupvod on kitti-mini-straight (51 frames at 10 Hz) at realtime pace, with its own frame ring.
+// kuupvod as a whole program: signals, systemd's notify protocol, a bad config, and LCM end to end. The tests run
+// build/bin/kuupvod on kitti-mini-straight's 51 frames at realtime pace, each with its own frame ring.
 #include <doctest/doctest.h>
 
 #include <csignal>
@@ -46,11 +46,22 @@ std::string write_config(const kuupvo::test::TempDir& dir, const kuupvo::test::R
     return file;
 }
 
-std::vector<std::string> kuupvod_replay(const std::string& config, const std::vector<std::string>& more = {}) {
-    std::vector<std::string> argv{built_program("kuupvod"), "--config", config, "--replay",
-                                  kuupvo::test::data_path("kitti-mini-straight"), "--pace", "realtime"};
+/// kuupvod replaying `path` at realtime pace.
+std::vector<std::string> kuupvod_replay(const std::string& config, const std::string& path,
+                                        const std::vector<std::string>& more = {}) {
+    std::vector<std::string> argv{built_program("kuupvod"), "--config", config, "--replay", path, "--pace",
+                                  "realtime"};
     argv.insert(argv.end(), more.begin(), more.end());
     return argv;
+}
+
+/// kitti-mini-straight's images as a plain image folder (links), which replays at replay.fps.
+std::string kitti_image_folder(const kuupvo::test::TempDir& dir) {
+    const fs::path folder = dir.file("frames");
+    fs::create_directories(folder);
+    for (const auto& entry : fs::directory_iterator(fs::path(kuupvo::test::data_path("kitti-mini-straight")) / "image_0"))
+        fs::create_symlink(entry.path(), folder / entry.path().filename());
+    return folder.string();
 }
 
 /// The counts of the summary's "loop" line: captured, processed, dropped, overruns; empty when it is missing.
@@ -87,9 +98,15 @@ TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 lo
     kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
     REQUIRE(notify.bound());
     const std::string lcm_log = dir.file("vo.lcmlog");
-    const std::string config = write_config(dir, ring, "file://" + lcm_log + "?mode=w");
-    ChildProcess kuupvod(kuupvod_replay(config, {"--trajectory", dir.file("estimate.tum")}), dir.file("stdout"),
-                         dir.file("stderr"));
+    // The KITTI images as a plain folder at 2 frames a second (25 s), so that the signals surely come mid-run
+    // however slow the build (a sanitizer build); the test stops it after a few seconds. A folder brings no
+    // calibration: the camera block gets kitti-mini-straight's image size.
+    const nlohmann::json slow_folder = {{"replay", {{"format", "folder"}, {"fps", 2.0}}},
+                                        {"camera", {{"width", 1226}, {"height", 370}}}};
+    const std::string config = write_config(dir, ring, "file://" + lcm_log + "?mode=w", slow_folder);
+    const std::string frames = kitti_image_folder(dir);
+    ChildProcess kuupvod(kuupvod_replay(config, frames, {"--trajectory", dir.file("estimate.tum")}),
+                         dir.file("stdout"), dir.file("stderr"));
 
     std::vector<std::string> messages = notify.receive_until("READY=1", 60.0);
     REQUIRE_MESSAGE(!messages.empty(), read_text(dir.file("stderr")));
@@ -114,7 +131,8 @@ TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 lo
         nlohmann::json second = nlohmann::json::parse(read_text(config));
         second["lcm"]["url"] = "memq://";
         kuupvo::test::write_file(second_config, second.dump());
-        ChildProcess intruder(kuupvod_replay(second_config), dir.file("second.stdout"), dir.file("second.stderr"));
+        ChildProcess intruder(kuupvod_replay(second_config, frames), dir.file("second.stdout"),
+                              dir.file("second.stderr"));
         std::optional<int> code;
         for (int waited = 0; waited < 600 && !code; ++waited) {
             code = intruder.wait_exit(0.1);
@@ -212,7 +230,8 @@ TEST_CASE("kuupvod: VO_POSE for every processed frame and VO_STATUS counts that 
                          << s.frames_dropped << " " << s.overruns << "\n";
                      stopping = s.state == kuupvo::status_t::STATE_STOPPING;
                  }});
-            ChildProcess kuupvod(kuupvod_replay(config), dir.file("stdout"), dir.file("stderr"));
+            ChildProcess kuupvod(kuupvod_replay(config, kuupvo::test::data_path("kitti-mini-straight")),
+                                 dir.file("stdout"), dir.file("stderr"));
             for (int waited_ms = 0; waited_ms < 120'000 && !(stopping && exit_code >= 0); waited_ms += 50) {
                 lcm.handleTimeout(50);
                 if (exit_code < 0) exit_code = kuupvod.wait_exit(0).value_or(-1);
