@@ -22,7 +22,6 @@ VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget b
       period_(started_) {
     // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
     budget_.start_at(0);
-    set_pipeline_load();
 }
 
 void VoLoop::update_capture(const CaptureState& capture) { capture_ = capture; }
