@@ -32,8 +32,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const CameraCalibration& cali
                                            std::move(*matcher), std::move(clock));
     if ((*front_end)->tracker() != nullptr) {
         return make_error("vo pipeline: vo.features.type \"" + std::string((*front_end)->name()) +
-                          "\" is a tracking front-end: it needs vo.tracking.mode \"feature_tracks\" (\"keyframe_matching\" "
-                          "matches descriptors)");
+                          "\" is a tracking front-end: it needs vo.tracking.mode \"feature_tracks\" "
+                          "(\"keyframe_matching\" matches descriptors)");
     }
     return make_keyframe_matching_odometry(config, std::move(*preprocessor), std::move(*front_end),
                                            std::move(*matcher), std::move(clock));

@@ -156,8 +156,9 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
     return out.ok;
 }
 
-int PnpEstimator::refine_from(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
-                              double widest, Pose& T_c_w, PnpResult& out) {
+int PnpEstimator::refine_from(const std::vector<Eigen::Vector3d>& points_w,
+                              const std::vector<Eigen::Vector3d>& bearings, double widest, Pose& T_c_w,
+                              PnpResult& out) {
     // Inliers selected at `widest` times the threshold first, halved refinement by refinement down to the
     // configured one (which is applied twice): a start that errs by several pixels still converges, and wide-angle
     // bearings that RANSAC left out join here.

@@ -1,4 +1,5 @@
-// vo.tracking.mode "feature_tracks": monocular VO on feature tracks (vo/tracking/feature_tracks.hpp) against a local map.
+// vo.tracking.mode "feature_tracks": monocular VO on feature tracks (vo/tracking/feature_tracks.hpp) against a
+// local map.
 //   - Before a map exists, the tracks alive since the initialisation's reference frame go to the two-view
 //     initialiser (E or H, with the parallax checks); too few of them left, and this frame becomes the reference.
 //   - With a map, the tracks that carry map points give PnP correspondences, predicted by constant velocity; when
@@ -23,6 +24,7 @@
 #include "vo/motion/pnp_estimator.hpp"
 #include "vo/motion/rotation_estimator.hpp"
 #include "vo/motion/two_view_initializer.hpp"
+#include "vo/odometry/motion_history.hpp"
 #include "vo/odometry/odometries.hpp"
 #include "vo/preprocess/preprocessor.hpp"
 #include "vo/tracking/feature_tracks.hpp"
@@ -30,9 +32,6 @@
 namespace kuupvo::vo {
 
 namespace {
-
-/// Weight of the newest frame in the running mean of the per-frame translation (the scale after a reset).
-constexpr double kSpeedSmoothing = 0.3;
 
 class TrackingVisualOdometry final : public Pipeline {
 public:
@@ -56,7 +55,7 @@ public:
     const Odometry& process(const Frame& frame) override;
     void reset() override { firewall_reset(); }
     void set_load_level(int level, int max_level) override {
-        const double share = max_level > 0 ? 1.0 - 0.5 * std::clamp(level, 0, max_level) / max_level : 1.0;
+        const double share = feature_share_at_load_level(level, max_level);
         max_tracks_ = std::max(1, static_cast<int>(std::lround(config_.features.max_features * share)));
         front_end_->set_max_features(max_tracks_);
     }
@@ -69,7 +68,6 @@ private:
         since = now;
         return ms;
     }
-    Pose predicted_pose() const;
     void predict_pixels(const Pose& predicted_T_w_c);
     void start_initialisation();
     void try_initialise();
@@ -107,10 +105,7 @@ private:
     std::uint64_t init_reference_sequence_ = 0;
     std::uint64_t sequence_ = 0;        // of the frame in work
     Pose T_w_c_;                        // of the frame in work, once estimated
-    Pose last_good_T_w_c_;              // the pose of the last tracked frame (identity before the first)
-    std::uint64_t last_good_sequence_ = 0;
-    Pose velocity_;                     // T_prev_cur of the last tracked step, per frame, for the prediction
-    double mean_step_ = 0;              // smoothed translation per frame [map units], 0 before any
+    MotionHistory motion_;
     std::vector<cv::Point2f> predicted_;
     std::vector<Eigen::Vector3d> bearings_a_, bearings_b_, pnp_points_;
     std::vector<int> pair_track_;       // track index of each pair / PnP correspondence
@@ -123,25 +118,11 @@ private:
 };
 
 void TrackingVisualOdometry::accept_pose(const Pose& T_w_c) {
-    const std::uint64_t frames = std::max<std::uint64_t>(1, sequence_ - last_good_sequence_);
-    const Pose step = last_good_T_w_c_.inverse() * T_w_c;
-    const double per_frame = step.translation().norm() / static_cast<double>(frames);
-    if (!odometry_.rotation_only)
-        mean_step_ = mean_step_ == 0 ? per_frame : (1 - kSpeedSmoothing) * mean_step_ + kSpeedSmoothing * per_frame;
-    velocity_ = frames == 1 ? step : Pose::interpolate(Pose(), step, 1.0 / static_cast<double>(frames));
-    last_good_T_w_c_ = T_w_c;
-    last_good_sequence_ = sequence_;
+    motion_.accept(T_w_c, sequence_, !odometry_.rotation_only);
     T_w_c_ = T_w_c;
     odometry_.T_w_c = T_w_c;
     odometry_.has_pose = true;
     odometry_.state = TrackingState::tracking;
-}
-
-Pose TrackingVisualOdometry::predicted_pose() const {
-    // Constant velocity from the last good pose, over the frames since (more than one after lost frames).
-    Pose predicted = last_good_T_w_c_;
-    for (std::uint64_t n = last_good_sequence_; n < sequence_; ++n) predicted = predicted * velocity_;
-    return predicted;
 }
 
 void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
@@ -161,7 +142,7 @@ void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
 
 void TrackingVisualOdometry::start_initialisation() {
     init_reference_set_ = true;
-    init_reference_T_w_c_ = last_good_T_w_c_;
+    init_reference_T_w_c_ = motion_.last_good_T_w_c();
     init_reference_sequence_ = sequence_;
     for (Track& t : tracks_.tracks()) {
         t.seen_at_init_reference = true;
@@ -195,7 +176,7 @@ void TrackingVisualOdometry::try_initialise() {
     }
     // The two-view baseline has unit length; after a reset the recent speed keeps the scale of the trajectory.
     const double frames = static_cast<double>(std::max<std::uint64_t>(1, sequence_ - init_reference_sequence_));
-    const double scale = mean_step_ > 0 ? mean_step_ * frames : 1.0;
+    const double scale = motion_.baseline_over(frames);
     const Pose T_cur_ref(two_view_.T_cur_ref.rotation(), two_view_.T_cur_ref.translation() * scale);
     const Pose T_w_cur = init_reference_T_w_c_ * T_cur_ref.inverse();
 
@@ -309,7 +290,7 @@ void TrackingVisualOdometry::bundle_adjust(KeyframeId newest) {
     }
     if (const Keyframe* kf = map_.keyframe(newest)) {
         T_w_c_ = kf->T_w_c;
-        last_good_T_w_c_ = kf->T_w_c;
+        motion_.correct(kf->T_w_c);
         odometry_.T_w_c = kf->T_w_c;
     }
     forget_lost_points();
@@ -350,14 +331,15 @@ double TrackingVisualOdometry::median_keyframe_distance() const {
 }
 
 void TrackingVisualOdometry::track() {
-    const Pose predicted = predicted_pose();
+    const Pose predicted = motion_.predicted(sequence_);
     bool tracked = estimate_pose(predicted);
     if (!tracked) tracked = estimate_rotation_only();
     if (!tracked) {
-        error_ = "tracking: " + std::to_string(odometry_.matches) + " tracks with a map point, PnP found no pose with " +
+        error_ = "tracking: " + std::to_string(odometry_.matches) +
+                 " tracks with a map point, PnP found no pose with " +
                  std::to_string(config_.motion.pnp.min_inliers) + " inliers and the motion is not a pure rotation";
         odometry_.state = TrackingState::lost;
-        odometry_.T_w_c = last_good_T_w_c_;
+        odometry_.T_w_c = motion_.last_good_T_w_c();
     }
     // No point is triangulated from a pose without a measured translation.
     if (tracked && !odometry_.rotation_only) triangulate_new_points();
@@ -369,8 +351,8 @@ void TrackingVisualOdometry::track() {
     evidence.median_distance_px = median_keyframe_distance();
     evidence.motion_valid = tracked;
     if (tracked) {
-        evidence.rotation_deg = rad_to_deg(velocity_.rotation_angle());
-        evidence.translation = velocity_.translation().norm();
+        evidence.rotation_deg = rad_to_deg(motion_.velocity().rotation_angle());
+        evidence.translation = motion_.velocity().translation().norm();
     }
     KeyframeDecision decision = policy_.decide(evidence);
     if (tracked && !decision.new_keyframe && !decision.reset && !odometry_.rotation_only &&
@@ -394,7 +376,7 @@ void TrackingVisualOdometry::firewall_reset() {
     map_.clear();
     map_ready_ = false;
     policy_.reset();
-    velocity_ = Pose();
+    motion_.stop();
     ++resets_;
     for (Track& t : tracks_.tracks()) {
         t.point = kNoPoint;
@@ -413,7 +395,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
     odometry_.capture_time = frame.capture_time;
     odometry_.sequence = frame.sequence;
     odometry_.reset_counter = resets_;
-    odometry_.T_w_c = last_good_T_w_c_;
+    odometry_.T_w_c = motion_.last_good_T_w_c();
     odometry_.state = map_ready_ ? TrackingState::lost : TrackingState::initialising;
     error_.clear();
     sequence_ = frame.sequence;
@@ -429,7 +411,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
     odometry_.times.features_ms = elapsed_ms(mark);
     Status associated = found;
     if (found) {
-        predict_pixels(predicted_pose());
+        predict_pixels(motion_.predicted(sequence_));
         associated = tracks_.associate(predicted_);
     }
     odometry_.features = tracks_.features();
@@ -444,7 +426,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         // The world is the first camera's frame: its pose is the identity by definition.
         first_frame_ = false;
         odometry_.has_pose = true;
-        last_good_sequence_ = frame.sequence;
+        motion_.start_at(frame.sequence);
     }
     if (map_ready_) {
         track();
@@ -454,11 +436,8 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         try_initialise();
     }
     odometry_.reset_counter = resets_;
-    if (odometry_.matches > 0) {
-        const double share = static_cast<double>(odometry_.inliers) / odometry_.matches;
-        const double support = std::min(1.0, odometry_.inliers / (2.0 * config_.motion.pnp.min_inliers));
-        odometry_.quality = odometry_.has_pose ? std::clamp(share * support, 0.0, 1.0) : 0.0;
-    }
+    if (odometry_.has_pose)
+        odometry_.quality = pose_quality(odometry_.inliers, odometry_.matches, config_.motion.pnp.min_inliers);
     odometry_.times.motion_ms = elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;
@@ -467,10 +446,9 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
 }  // namespace
 
 std::unique_ptr<Pipeline> make_feature_track_odometry(const PipelineConfig& config, Preprocessor preprocessor,
-                                                     std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher,
-                                                     StageClock clock) {
-    return std::make_unique<TrackingVisualOdometry>(config, std::move(preprocessor), std::move(front_end), std::move(matcher),
-                                            std::move(clock));
+        std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher, StageClock clock) {
+    return std::make_unique<TrackingVisualOdometry>(config, std::move(preprocessor), std::move(front_end),
+                                   std::move(matcher), std::move(clock));
 }
 
 }  // namespace kuupvo::vo

@@ -1,4 +1,5 @@
-// vo.tracking.mode "keyframe_matching": keyframe-based monocular VO. Each frame's features are matched against the reference keyframe's:
+// vo.tracking.mode "keyframe_matching": keyframe-based monocular VO. Each frame's features are matched against the
+// reference keyframe's:
 //   - before a map exists, the pairs go to the two-view initialiser (E or H, with the parallax checks);
 //   - with a map, the reference features that carry map points give PnP correspondences; when that fails and the
 //     pairs show no baseline (an in-place turn), the rotation alone is estimated and the map is kept;
@@ -21,6 +22,7 @@
 #include "vo/motion/pnp_estimator.hpp"
 #include "vo/motion/rotation_estimator.hpp"
 #include "vo/motion/two_view_initializer.hpp"
+#include "vo/odometry/motion_history.hpp"
 #include "vo/odometry/odometries.hpp"
 #include "vo/preprocess/preprocessor.hpp"
 
@@ -29,8 +31,6 @@ namespace kuupvo::vo {
 namespace {
 
 constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
-/// Weight of the newest frame in the running mean of the per-frame translation (the scale after a reset).
-constexpr double kSpeedSmoothing = 0.3;
 
 /// One frame's features with their bearings and, for a reference frame, the map point each one observes.
 struct ViewFeatures {
@@ -77,7 +77,7 @@ public:
     const Odometry& process(const Frame& frame) override;
     void reset() override { firewall_reset(); }
     void set_load_level(int level, int max_level) override {
-        const double share = max_level > 0 ? 1.0 - 0.5 * std::clamp(level, 0, max_level) / max_level : 1.0;
+        const double share = feature_share_at_load_level(level, max_level);
         front_end_->set_max_features(std::max(1, static_cast<int>(std::lround(config_.features.max_features * share))));
     }
     const std::string& last_error() const override { return error_; }
@@ -122,10 +122,7 @@ private:
     bool has_reference_ = false;
     bool map_ready_ = false;
     bool first_frame_ = true;
-    Pose last_good_T_w_c_;              // the pose of the last tracked frame (identity before the first)
-    std::uint64_t last_good_sequence_ = 0;
-    Pose velocity_;                     // T_prev_cur of the last tracked step, per frame, for the PnP prior
-    double mean_step_ = 0;              // smoothed translation per frame [map units], 0 before any
+    MotionHistory motion_;
     std::vector<cv::DMatch> matches_;
     Pairs pairs_;
     TwoViewResult two_view_;
@@ -180,13 +177,7 @@ double KeyframeVisualOdometry::median_pixel_distance() const {
 }
 
 void KeyframeVisualOdometry::accept_pose(const Pose& T_w_c) {
-    const std::uint64_t frames = std::max<std::uint64_t>(1, current_.sequence - last_good_sequence_);
-    const Pose step = last_good_T_w_c_.inverse() * T_w_c;
-    const double per_frame = step.translation().norm() / static_cast<double>(frames);
-    mean_step_ = mean_step_ == 0 ? per_frame : (1 - kSpeedSmoothing) * mean_step_ + kSpeedSmoothing * per_frame;
-    velocity_ = frames == 1 ? step : Pose::interpolate(Pose(), step, 1.0 / static_cast<double>(frames));
-    last_good_T_w_c_ = T_w_c;
-    last_good_sequence_ = current_.sequence;
+    motion_.accept(T_w_c, current_.sequence);
     current_.T_w_c = T_w_c;
     odometry_.T_w_c = T_w_c;
     odometry_.has_pose = true;
@@ -195,7 +186,7 @@ void KeyframeVisualOdometry::accept_pose(const Pose& T_w_c) {
 
 void KeyframeVisualOdometry::start_over_from(ViewFeatures& view) {
     std::swap(reference_, view);
-    reference_.T_w_c = last_good_T_w_c_;
+    reference_.T_w_c = motion_.last_good_T_w_c();
     reference_.map_keyframe.reset();
     std::fill(reference_.points.begin(), reference_.points.end(), kNoPoint);
     has_reference_ = true;
@@ -206,7 +197,7 @@ void KeyframeVisualOdometry::firewall_reset() {
     point_descriptors_.clear();
     map_ready_ = false;
     policy_.reset();
-    velocity_ = Pose();
+    motion_.stop();
     ++resets_;
     // The next frame becomes the reference of a new initialisation from the last good pose.
     has_reference_ = false;
@@ -229,7 +220,7 @@ void KeyframeVisualOdometry::try_initialise() {
     }
     // The two-view baseline has unit length; after a reset the recent speed keeps the scale of the trajectory.
     const double frames = static_cast<double>(std::max<std::uint64_t>(1, current_.sequence - reference_.sequence));
-    const double scale = mean_step_ > 0 ? mean_step_ * frames : 1.0;
+    const double scale = motion_.baseline_over(frames);
     const Pose T_cur_ref(two_view_.T_cur_ref.rotation(), two_view_.T_cur_ref.translation() * scale);
     const Pose T_w_cur = reference_.T_w_c * T_cur_ref.inverse();
 
@@ -314,7 +305,7 @@ void KeyframeVisualOdometry::make_map_keyframe() {
     bundle_adjust();
     if (const Keyframe* kf = map_.keyframe(*current_.map_keyframe)) {
         current_.T_w_c = kf->T_w_c;
-        last_good_T_w_c_ = kf->T_w_c;
+        motion_.correct(kf->T_w_c);
         odometry_.T_w_c = kf->T_w_c;
     }
     // Points removed by the adjustment or gone with the oldest keyframe no longer belong to the new reference.
@@ -380,8 +371,7 @@ void KeyframeVisualOdometry::track() {
     const bool no_baseline = rotation_.is_rotation_only(rotation_estimate_);
 
     // Constant velocity from the last good pose, over the frames since (more than one after lost frames).
-    Pose predicted_T_w_c = last_good_T_w_c_;
-    for (std::uint64_t n = last_good_sequence_; n < current_.sequence; ++n) predicted_T_w_c = predicted_T_w_c * velocity_;
+    const Pose predicted_T_w_c = motion_.predicted(current_.sequence);
     collect_map_correspondences(predicted_T_w_c);
     const Pose prior = predicted_T_w_c.inverse();
     bool tracked = false;
@@ -407,7 +397,7 @@ void KeyframeVisualOdometry::track() {
         error_ = "tracking: " + std::to_string(pnp_points_.size()) + " map points matched, PnP found no pose with " +
                  std::to_string(config_.motion.pnp.min_inliers) + " inliers";
         odometry_.state = TrackingState::lost;
-        odometry_.T_w_c = last_good_T_w_c_;
+        odometry_.T_w_c = motion_.last_good_T_w_c();
     }
 
     KeyframeEvidence evidence;
@@ -416,8 +406,8 @@ void KeyframeVisualOdometry::track() {
     evidence.median_distance_px = median_pixel_distance();
     evidence.motion_valid = tracked;
     if (tracked) {
-        evidence.rotation_deg = rad_to_deg(velocity_.rotation_angle());
-        evidence.translation = velocity_.translation().norm();
+        evidence.rotation_deg = rad_to_deg(motion_.velocity().rotation_angle());
+        evidence.translation = motion_.velocity().translation().norm();
     }
     KeyframeDecision decision = policy_.decide(evidence);
     if (tracked && !decision.new_keyframe && !decision.reset && !odometry_.rotation_only &&
@@ -445,7 +435,7 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
     odometry_.capture_time = frame.capture_time;
     odometry_.sequence = frame.sequence;
     odometry_.reset_counter = resets_;
-    odometry_.T_w_c = last_good_T_w_c_;
+    odometry_.T_w_c = motion_.last_good_T_w_c();
     odometry_.state = map_ready_ ? TrackingState::lost : TrackingState::initialising;
     error_.clear();
 
@@ -475,7 +465,7 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
             // The world is the first camera's frame: its pose is the identity by definition.
             first_frame_ = false;
             odometry_.has_pose = true;
-            last_good_sequence_ = frame.sequence;
+            motion_.start_at(frame.sequence);
         }
         odometry_.times.total_ms = elapsed_ms(mark = start);
         return odometry_;
@@ -496,11 +486,8 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
         try_initialise();
     }
     odometry_.reset_counter = resets_;
-    if (odometry_.matches > 0) {
-        const double share = static_cast<double>(odometry_.inliers) / odometry_.matches;
-        const double support = std::min(1.0, odometry_.inliers / (2.0 * config_.motion.pnp.min_inliers));
-        odometry_.quality = odometry_.has_pose ? std::clamp(share * support, 0.0, 1.0) : 0.0;
-    }
+    if (odometry_.has_pose)
+        odometry_.quality = pose_quality(odometry_.inliers, odometry_.matches, config_.motion.pnp.min_inliers);
     odometry_.times.motion_ms = elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;
@@ -509,10 +496,9 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
 }  // namespace
 
 std::unique_ptr<Pipeline> make_keyframe_matching_odometry(const PipelineConfig& config, Preprocessor preprocessor,
-                                                         std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher,
-                                                         StageClock clock) {
-    return std::make_unique<KeyframeVisualOdometry>(config, std::move(preprocessor), std::move(front_end), std::move(matcher),
-                                            std::move(clock));
+        std::unique_ptr<FeatureFrontEnd> front_end, DescriptorMatcher matcher, StageClock clock) {
+    return std::make_unique<KeyframeVisualOdometry>(config, std::move(preprocessor), std::move(front_end),
+                                   std::move(matcher), std::move(clock));
 }
 
 }  // namespace kuupvo::vo
