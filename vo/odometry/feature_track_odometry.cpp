@@ -71,7 +71,7 @@ private:
     void predict_pixels(const Pose& predicted_T_w_c);
     void start_initialisation();
     void try_initialise();
-    void track();
+    void track(const Pose& predicted_T_w_c);
     bool estimate_pose(const Pose& predicted_T_w_c);
     bool estimate_rotation_only();
     void triangulate_new_points();
@@ -330,9 +330,8 @@ double TrackingVisualOdometry::median_keyframe_distance() const {
     return median_in_place(distances);
 }
 
-void TrackingVisualOdometry::track() {
-    const Pose predicted = motion_.predicted(sequence_);
-    bool tracked = estimate_pose(predicted);
+void TrackingVisualOdometry::track(const Pose& predicted_T_w_c) {
+    bool tracked = estimate_pose(predicted_T_w_c);
     if (!tracked) tracked = estimate_rotation_only();
     if (!tracked) {
         error_ = "tracking: " + std::to_string(odometry_.matches) +
@@ -410,8 +409,9 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
     const Status found = tracks_.find(image_, max_tracks_);
     odometry_.times.features_ms = elapsed_ms(mark);
     Status associated = found;
+    const Pose predicted_T_w_c = motion_.predicted(sequence_);
     if (found) {
-        predict_pixels(motion_.predicted(sequence_));
+        predict_pixels(predicted_T_w_c);
         associated = tracks_.associate(predicted_);
     }
     odometry_.features = tracks_.features();
@@ -429,7 +429,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         motion_.start_at(frame.sequence);
     }
     if (map_ready_) {
-        track();
+        track(predicted_T_w_c);
     } else if (!init_reference_set_) {
         start_initialisation();
     } else {

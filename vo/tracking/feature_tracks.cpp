@@ -19,7 +19,6 @@ bool FeatureTracks::start_track(const cv::Point2f& pixel, std::vector<Track>& in
     const auto bearing = camera_.unproject(Eigen::Vector2d(pixel.x, pixel.y));
     if (!bearing) return false;
     Track track;
-    track.id = next_id_++;
     track.pixel = pixel;
     track.bearing = *bearing;
     into.push_back(std::move(track));

@@ -31,7 +31,6 @@ namespace kuupvo::vo {
 inline constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
 
 struct Track {
-    std::uint64_t id = 0;
     cv::Point2f pixel;                 ///< in the newest frame
     Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();           ///< unit bearing in the newest frame
     int age = 0;                       ///< frames it has been followed; 0 in the frame it was born
@@ -82,7 +81,6 @@ private:
     double min_corner_distance_px_;
     std::vector<Track> tracks_;
     cv::Mat descriptors_;          // describing front-ends: row i describes tracks_[i]
-    std::uint64_t next_id_ = 0;
     int features_found_ = 0;
     int continued_ = 0;
     cv::Mat previous_image_;
