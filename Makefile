@@ -19,7 +19,9 @@ CXXSTD   := -std=c++20
 OPT      := -O2 -g
 WARN     := -Wall -Wextra -Wpedantic -Werror
 ifneq ($(SANITIZE),)
-OPT      += -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+# -O1 -g1 (line tables only) is what sanitizer reports need; full -g under ASan and UBSan takes 2.5 times as long
+# to compile, which was most of CI's time.
+OPT      := -O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 LDSAN    := -fsanitize=address,undefined
 endif
 

@@ -30,12 +30,18 @@ struct TrackingConfig {
     /// A tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the match_ratio rule), so
     /// that new points are triangulated before the map runs out under fast motion, [0, 100000]; 0 disables it.
     int keyframe_below_inliers = 100;
+    /// feature_tracks: a tracked frame whose PnP inliers fell below this share of the most any frame had since the
+    /// last keyframe becomes a keyframe (reported as the match_ratio rule), [0, 1]; 0 disables it. The thesis's
+    /// median pixel distance misses the moment on a slow forward drive: the tracks that moved far leave the image,
+    /// and the median over the ones left stays low while the map thins out.
+    double keyframe_below_peak_share = 0.4;
 };
 
 template <class V>
 void describe(V& v, TrackingConfig& c) {
     v.choice("mode", c.mode, kTrackingModeNames);
     v.field("keyframe_below_inliers", c.keyframe_below_inliers, config::Range<int>{0, 100000});
+    v.field("keyframe_below_peak_share", c.keyframe_below_peak_share, config::Range<double>{0.0, 1.0});
 }
 
 struct PipelineConfig {

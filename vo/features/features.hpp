@@ -5,8 +5,8 @@
 // pipeline matches descriptors between frames (vo/matching/). A tracking front-end (klt) detects corners without
 // descriptors and follows them into the next frame with its PointTracker (tracker() is not null). The pipeline
 // calls, per frame:
-//     if (PointTracker* t = front_end.tracker()) t->track(previous, current, points, tracked);  // trackers only
-//     front_end.detect(current, mask_of_points_already_tracked, features);                     // all
+//     if (PointTracker* t = front_end.tracker()) t->track(current, points, tracked);  // trackers only
+//     front_end.detect(current, mask_of_points_already_tracked, features);           // all
 // Front-ends are made by name through the table in front_end_factory.cpp.
 #include <cstdint>
 #include <string_view>
@@ -29,13 +29,17 @@ struct TrackedPoints {
     std::vector<std::uint8_t> found;   ///< 1 where the point was followed reliably, 0 where it was lost
 };
 
-/// Follows points from one image into the next (sparse optical flow).
+/// Follows points from one image into the next (sparse optical flow). The tracker keeps what it prepared from the
+/// image of its last call (an image pyramid), so that each frame is prepared once, not twice.
 class PointTracker {
 public:
     virtual ~PointTracker() = default;
-    /// `previous` and `current`: grey images (CV_8UC1) of one size; `points` lie in `previous`.
-    virtual Status track(const cv::Mat& previous, const cv::Mat& current, const std::vector<cv::Point2f>& points,
-                         TrackedPoints& out) = 0;
+    /// Follows `points`, which lie in the image of the previous call, into `current` (grey, CV_8UC1), then keeps
+    /// `current` for the next call, also when this call fails (so a change of image size costs one frame). With no
+    /// previous image (the first call, or after forget()) every point is lost.
+    virtual Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points, TrackedPoints& out) = 0;
+    /// Drops the kept image: the next call starts afresh.
+    virtual void forget() = 0;
 };
 
 class FeatureFrontEnd {

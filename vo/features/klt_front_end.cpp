@@ -45,23 +45,33 @@ public:
         return {};
     }
 
-    Status track(const cv::Mat& previous, const cv::Mat& current, const std::vector<cv::Point2f>& points,
-                 TrackedPoints& out) override {
-        if (auto ok = check_detect_input("klt: previous image", previous, cv::Mat()); !ok) return ok;
-        if (auto ok = check_detect_input("klt: current image", current, cv::Mat()); !ok) return ok;
-        if (previous.size() != current.size())
-            return make_error(log::str("klt: the images differ in size: ", previous.cols, "x", previous.rows, " and ",
-                                       current.cols, "x", current.rows));
-        out.points.clear();
-        out.found.clear();
-        if (points.empty()) return {};
+    void forget() override { previous_size_ = cv::Size(); }
+
+    Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points, TrackedPoints& out) override {
+        out.points = points;
+        out.found.assign(points.size(), 0);
+        if (auto ok = check_detect_input("klt", current, cv::Mat()); !ok) {
+            forget();
+            return ok;
+        }
         const cv::Size window(config_.window_px, config_.window_px);
+        try {
+            // Each image's pyramid is built once: it serves both directions here and the next frame's tracking.
+            std::swap(previous_pyramid_, current_pyramid_);
+            cv::buildOpticalFlowPyramid(current, current_pyramid_, window, config_.pyramid_levels);
+        } catch (const cv::Exception& e) {
+            forget();
+            return make_error(std::string("klt: OpenCV failed: ") + e.what());
+        }
+        const cv::Size previous_size = previous_size_;
+        previous_size_ = current.size();
+        if (previous_size.empty() || points.empty()) return {};
+        if (previous_size != current.size())
+            return make_error(log::str("klt: the image is ", current.cols, "x", current.rows, ", the one before ",
+                                       previous_size.width, "x", previous_size.height));
         const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.max_iterations,
                                     config_.epsilon);
         try {
-            // Each pyramid is built once and serves both directions.
-            cv::buildOpticalFlowPyramid(previous, previous_pyramid_, window, config_.pyramid_levels);
-            cv::buildOpticalFlowPyramid(current, current_pyramid_, window, config_.pyramid_levels);
             cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, error_,
                                      window, config_.pyramid_levels, stop, 0, config_.min_eigen_threshold);
             if (config_.forward_backward_px > 0)
@@ -92,6 +102,7 @@ private:
     GridConfig grid_;
     int max_features_;
     cv::Ptr<cv::Feature2D> corners_;
+    cv::Size previous_size_;  // of the image previous_pyramid_ holds after the swap; empty: none
     // Buffers reused from frame to frame.
     std::vector<cv::Mat> previous_pyramid_, current_pyramid_;
     std::vector<cv::Point2f> back_;

@@ -113,6 +113,7 @@ private:
     RotationEstimate rotation_estimate_;
     PnpResult pnp_result_;
     std::uint32_t resets_ = 0;
+    int peak_inliers_since_keyframe_ = 0;
     Odometry odometry_;
     std::string error_;
 };
@@ -203,6 +204,7 @@ void TrackingVisualOdometry::try_initialise() {
     }
     init_reference_set_ = false;
     map_ready_ = true;
+    peak_inliers_since_keyframe_ = 0;
     odometry_.inliers = two_view_.triangulated;
     odometry_.keyframe = true;
     bundle_adjust(current);
@@ -306,6 +308,7 @@ void TrackingVisualOdometry::forget_lost_points() {
 
 void TrackingVisualOdometry::make_keyframe() {
     const KeyframeId id = map_.add_keyframe(T_w_c_);
+    peak_inliers_since_keyframe_ = 0;
     forget_lost_points();
     for (Track& t : tracks_.tracks()) {
         t.keyframe_pixel = t.pixel;
@@ -354,8 +357,12 @@ void TrackingVisualOdometry::track(const Pose& predicted_T_w_c) {
         evidence.translation = motion_.velocity().translation().norm();
     }
     KeyframeDecision decision = policy_.decide(evidence);
-    if (tracked && !decision.new_keyframe && !decision.reset && !odometry_.rotation_only &&
-        odometry_.inliers < config_.tracking.keyframe_below_inliers) {
+    const bool translated = tracked && !odometry_.rotation_only;
+    if (translated) peak_inliers_since_keyframe_ = std::max(peak_inliers_since_keyframe_, odometry_.inliers);
+    const bool map_thinned =
+        odometry_.inliers < config_.tracking.keyframe_below_inliers ||
+        odometry_.inliers < config_.tracking.keyframe_below_peak_share * peak_inliers_since_keyframe_;
+    if (translated && !decision.new_keyframe && !decision.reset && map_thinned) {
         decision.new_keyframe = true;
         decision.rule = KeyframeRule::match_ratio;
     }
@@ -375,6 +382,7 @@ void TrackingVisualOdometry::firewall_reset() {
     map_.clear();
     map_ready_ = false;
     policy_.reset();
+    peak_inliers_since_keyframe_ = 0;
     motion_.stop();
     ++resets_;
     for (Track& t : tracks_.tracks()) {

@@ -35,35 +35,34 @@ Status FeatureTracks::find(const cv::Mat& image, int max_tracks) {
 }
 
 Status FeatureTracks::flow(const cv::Mat& image, int max_tracks) {
-    // Follow every track into the new image; the lost ones end.
-    if (!previous_image_.empty() && !tracks_.empty()) {
-        pixels_.clear();
-        for (const Track& t : tracks_) pixels_.push_back(t.pixel);
-        if (auto ok = front_end_.tracker()->track(previous_image_, image, pixels_, flowed_); !ok) return ok;
-        std::size_t kept = 0;
-        for (std::size_t i = 0; i < tracks_.size(); ++i) {
-            if (!flowed_.found[i]) continue;
-            const cv::Point2f& p = flowed_.points[i];
-            if (p.x < 0 || p.y < 0 || p.x > image.cols - 1 || p.y > image.rows - 1) continue;
-            const auto bearing = camera_.unproject(Eigen::Vector2d(p.x, p.y));
-            if (!bearing) continue;
-            Track& t = tracks_[kept++];
-            t = std::move(tracks_[i]);
-            t.bearing = *bearing;
-            t.pixel = p;
-            ++t.age;
-        }
-        tracks_.resize(kept);
-    } else {
+    // Follow every track into the new image; the lost ones end. The tracker sees every image, also with no
+    // tracks, as it keeps each one for the next.
+    pixels_.clear();
+    for (const Track& t : tracks_) pixels_.push_back(t.pixel);
+    if (auto ok = front_end_.tracker()->track(image, pixels_, flowed_); !ok) {
         tracks_.clear();
+        return ok;
     }
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+        if (!flowed_.found[i]) continue;
+        const cv::Point2f& p = flowed_.points[i];
+        if (p.x < 0 || p.y < 0 || p.x > image.cols - 1 || p.y > image.rows - 1) continue;
+        const auto bearing = camera_.unproject(Eigen::Vector2d(p.x, p.y));
+        if (!bearing) continue;
+        Track& t = tracks_[kept++];
+        t = std::move(tracks_[i]);
+        t.bearing = *bearing;
+        t.pixel = p;
+        ++t.age;
+    }
+    tracks_.resize(kept);
     // Over the budget (load shedding lowered it): the oldest tracks stay, as they carry the map points.
     if (static_cast<int>(tracks_.size()) > max_tracks) {
         std::stable_sort(tracks_.begin(), tracks_.end(), [](const Track& a, const Track& b) { return a.age > b.age; });
         tracks_.resize(static_cast<std::size_t>(std::max(0, max_tracks)));
     }
     continued_ = static_cast<int>(tracks_.size());
-    image.copyTo(previous_image_);
 
     // Corners in the gaps between the tracks, strongest first, up to the budget.
     if (static_cast<int>(tracks_.size()) < max_tracks) {
@@ -172,7 +171,7 @@ void FeatureTracks::remove(const std::vector<unsigned char>& drop) {
 void FeatureTracks::clear() {
     tracks_.clear();
     descriptors_.release();
-    previous_image_.release();
+    if (tracking()) front_end_.tracker()->forget();
     features_found_ = 0;
     continued_ = 0;
 }

@@ -11,7 +11,6 @@
 // Features that continue no track start new ones. Per frame:
 //     tracks.find(image);                 // detection, or optical flow plus detection in the gaps
 //     tracks.associate(predicted_pixels); // descriptor matching (nothing to do for a tracking front-end)
-#include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -83,7 +82,6 @@ private:
     cv::Mat descriptors_;          // describing front-ends: row i describes tracks_[i]
     int features_found_ = 0;
     int continued_ = 0;
-    cv::Mat previous_image_;
     Features found_;
     // Buffers reused from frame to frame.
     Features track_features_;

@@ -158,8 +158,13 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         auto* tracker = (*front_end)->tracker();
         REQUIRE(tracker != nullptr);
 
+        // The first image has none before it: every point is lost.
+        REQUIRE(tracker->track(first, points, tracked).ok());
+        REQUIRE(tracked.points.size() == points.size());
+        CHECK(std::count(tracked.found.begin(), tracked.found.end(), 1) == 0);
+
         // Into the same image, every point stays where it is.
-        REQUIRE(tracker->track(first, first, points, tracked).ok());
+        REQUIRE(tracker->track(first, points, tracked).ok());
         REQUIRE(tracked.points.size() == points.size());
         double worst = 0;
         for (std::size_t i = 0; i < points.size(); ++i)
@@ -168,7 +173,7 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         CHECK(worst < 0.05);
 
         // Into the next frame (the car moved 1.2 m): most are found, and those agree with one motion.
-        REQUIRE(tracker->track(first, second, points, tracked).ok());
+        REQUIRE(tracker->track(second, points, tracked).ok());
         std::vector<cv::Point2f> a, b;
         for (std::size_t i = 0; i < points.size(); ++i) {
             if (!tracked.found[i]) continue;
@@ -186,9 +191,15 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         config.klt.forward_backward_px = 0;
         auto unchecked = kuupvo::vo::create_front_end(config);
         REQUIRE(unchecked.ok());
-        REQUIRE((*unchecked)->tracker()->track(first, second, points, tracked).ok());
+        REQUIRE((*unchecked)->tracker()->track(first, {}, tracked).ok());
+        REQUIRE((*unchecked)->tracker()->track(second, points, tracked).ok());
         const auto passed = std::count(tracked.found.begin(), tracked.found.end(), 1);
         CHECK(static_cast<std::size_t>(passed) > a.size());
+
+        // After forget() the tracker has no image to follow the points from.
+        (*unchecked)->tracker()->forget();
+        REQUIRE((*unchecked)->tracker()->track(second, points, tracked).ok());
+        CHECK(std::count(tracked.found.begin(), tracked.found.end(), 1) == 0);
     }
 }
 
@@ -209,9 +220,16 @@ TEST_CASE("features: bad input is an error naming the front-end") {
     auto klt = kuupvo::vo::create_front_end(config_for(FrontEndType::klt));
     REQUIRE(klt.ok());
     kuupvo::vo::TrackedPoints tracked;
-    r = (*klt)->tracker()->track(cv::Mat(40, 40, CV_8UC1), cv::Mat(30, 40, CV_8UC1), {{1, 1}}, tracked);
+    auto* tracker = (*klt)->tracker();
+    REQUIRE(tracker->track(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked).ok());
+    r = tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.message() == "klt: the images differ in size: 40x40 and 40x30");
+    CHECK(r.message() == "klt: the image is 40x30, the one before 40x40");
+    // The new size is kept: the next image of that size is tracked again.
+    CHECK(tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked).ok());
+    r = tracker->track(cv::Mat(), {{1, 1}}, tracked);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.message() == "klt: the image is empty");
 }
 
 TEST_CASE("features: surf and cuda_orb say why this build lacks them") {
