@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "tools/synth/pixel_rays.hpp"
+
 namespace kuupvo::synth {
 namespace {
 
@@ -32,14 +34,7 @@ Renderer::Renderer(const vo::CameraModel& camera, const Terrain& terrain, const 
     sun_gain_ = kFlatGroundBrightness / std::max(std::sin(elevation), std::sin(5 * kPi / 180.0));
     pixel_angle_ = 1.0 / std::max(camera.calibration().fx, camera.calibration().fy);
 
-    bearings_.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
-    for (int v = 0; v < height_; ++v) {
-        for (int u = 0; u < width_; ++u) {
-            const auto ray = camera.unproject(Eigen::Vector2d(u, v));
-            bearings_[static_cast<std::size_t>(v) * width_ + u] =
-                ray ? Eigen::Vector3f(ray->cast<float>()) : Eigen::Vector3f::Constant(kNoGround);
-        }
-    }
+    bearings_ = pixel_bearings(camera);
     // A ring's cells at its inner edge, half its half-width away, span about 2 / ring_half_cells_ radians.
     const double focal = std::max(camera.calibration().fx, camera.calibration().fy);
     ring_half_cells_ = 2 * std::clamp(static_cast<int>(std::lround(focal / kCellPixels)), 8, 48);

@@ -17,9 +17,7 @@ namespace kuupvo::synth {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint64_t kSensorNoiseStream = 6;
 constexpr std::uint64_t kWheelStream = 7;
-constexpr int kEncodingSteps = 4096;
 /// Ground the camera may see beyond the farthest point of the drive, so the rover never looks off the edge close up.
 constexpr double kTerrainMargin_m = 5.0;
 
@@ -67,13 +65,8 @@ Sequence::Sequence(const SynthParams& params, Drive drive, Terrain terrain, vo::
       terrain_(std::move(terrain)),
       texture_(static_cast<std::uint64_t>(params.seed), params.terrain.texture_contrast),
       camera_(std::move(camera)),
-      renderer_(camera_, terrain_, texture_, params.lighting) {
-    encoding_.resize(kEncodingSteps + 2);
-    for (int i = 0; i <= kEncodingSteps + 1; ++i) {
-        const double x = std::min(1.0, static_cast<double>(i) / kEncodingSteps);
-        encoding_[static_cast<std::size_t>(i)] = static_cast<float>(255.0 * std::pow(x, 1.0 / params.sensor.gamma));
-    }
-}
+      renderer_(camera_, terrain_, texture_, params.lighting),
+      sensor_(params.sensor, static_cast<std::uint64_t>(params.seed)) {}
 
 cv::Mat Sequence::render(int frame, std::vector<Eigen::Vector3d>* ground_points) {
     const double t = time(frame);
@@ -81,7 +74,7 @@ cv::Mat Sequence::render(int frame, std::vector<Eigen::Vector3d>* ground_points)
     cv::Mat radiance;
     if (samples == 1) {
         renderer_.render(camera_pose(t), radiance, ground_points);
-        return to_grey(radiance, frame);
+        return sensor_.encode(radiance, frame, t);
     }
     // Motion blur: the shutter opens half an exposure before the frame's time and closes half an exposure after.
     radiance = cv::Mat::zeros(camera_.height(), camera_.width(), CV_32FC1);
@@ -93,35 +86,7 @@ cv::Mat Sequence::render(int frame, std::vector<Eigen::Vector3d>* ground_points)
     }
     radiance /= samples;
     if (ground_points) renderer_.render(camera_pose(t), sample, ground_points);
-    return to_grey(radiance, frame);
-}
-
-cv::Mat Sequence::to_grey(const cv::Mat& radiance, int frame) const {
-    const SensorParams& s = params_.sensor;
-    const double t = time(frame);
-    const double gain = s.gain * (1.0 + s.exposure_variation * std::sin(2 * kPi * t / s.exposure_period_s));
-    cv::Mat grey(radiance.rows, radiance.cols, CV_8UC1);
-    Rng noise(static_cast<std::uint64_t>(params_.seed) ^ mix64(static_cast<std::uint64_t>(frame)), kSensorNoiseStream);
-    // Near-Gaussian noise from the sum of four uniform 16-bit draws (variance 4/12), scaled to unit deviation.
-    const float noise_scale = static_cast<float>(s.noise_sigma * std::sqrt(3.0));
-    const float steps = static_cast<float>(kEncodingSteps);
-    for (int v = 0; v < radiance.rows; ++v) {
-        const float* in = radiance.ptr<float>(v);
-        std::uint8_t* out = grey.ptr<std::uint8_t>(v);
-        for (int u = 0; u < radiance.cols; ++u) {
-            const float x = std::clamp(in[u] * static_cast<float>(gain), 0.0f, 1.0f) * steps;
-            const int i = static_cast<int>(x);
-            const float f = x - static_cast<float>(i);
-            float value = encoding_[static_cast<std::size_t>(i)] * (1 - f) + encoding_[static_cast<std::size_t>(i) + 1] * f;
-            if (noise_scale > 0) {
-                const std::uint64_t r = noise.next();
-                const float sum = static_cast<float>((r & 0xffff) + ((r >> 16) & 0xffff) + ((r >> 32) & 0xffff) + (r >> 48));
-                value += noise_scale * (sum * (1.0f / 65536.0f) - 2.0f);
-            }
-            out[u] = static_cast<std::uint8_t>(std::clamp(value, 0.0f, 255.0f) + 0.5f);
-        }
-    }
-    return grey;
+    return sensor_.encode(radiance, frame, t);
 }
 
 std::vector<double> Sequence::wheel_odometry() const {
@@ -138,8 +103,6 @@ std::vector<double> Sequence::wheel_odometry() const {
     return distance;
 }
 
-namespace {
-
 Status write_text(const std::filesystem::path& file, const std::string& text) {
     std::ofstream out(file, std::ios::binary);
     out << text;
@@ -147,6 +110,8 @@ Status write_text(const std::filesystem::path& file, const std::string& text) {
     if (!out) return make_error("cannot write " + file.string());
     return {};
 }
+
+namespace {
 
 std::string format(const char* pattern, double a) {
     char buffer[64];

@@ -9,6 +9,7 @@
 //   wheel_odometry.txt   per frame: timestamp and encoder distance (columns in its header line)
 //   params.json          these parameters, to render the same sequence again
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -21,6 +22,7 @@
 #include "common/result.hpp"
 #include "tools/synth/regolith_texture.hpp"
 #include "tools/synth/renderer.hpp"
+#include "tools/synth/sensor.hpp"
 #include "tools/synth/synth_params.hpp"
 #include "tools/synth/terrain.hpp"
 #include "tools/synth/drive.hpp"
@@ -49,7 +51,6 @@ public:
 
 private:
     Sequence(const SynthParams& params, Drive drive, Terrain terrain, vo::CameraModel camera);
-    cv::Mat to_grey(const cv::Mat& radiance, int frame) const;
 
     SynthParams params_;
     Drive drive_;
@@ -57,11 +58,14 @@ private:
     RegolithTexture texture_;
     vo::CameraModel camera_;
     Renderer renderer_;
-    std::vector<float> encoding_;  ///< radiance -> grey level lookup, gamma included
+    SensorEncoder sensor_;
 };
 
 /// Called after each frame written: (frames done, frames in all).
 using Progress = std::function<void(int, int)>;
+
+/// Writes `text` to `file` as it is; an error naming the file when that fails.
+Status write_text(const std::filesystem::path& file, const std::string& text);
 
 /// Renders the sequence into `folder` (created if needed; existing files of the layout are overwritten).
 Status write_sequence(Sequence& sequence, const std::string& folder, const Progress& progress = {});

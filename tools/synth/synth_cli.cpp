@@ -16,7 +16,9 @@ struct Shorthand {
     std::string_view help;
 };
 
-constexpr std::array<Shorthand, 16> kShorthands{{
+constexpr std::array<Shorthand, 18> kShorthands{{
+    {"--scene", "scene", "terrain | board: a drive, or views of a calibration board (terrain)"},
+    {"--board", "board.pattern.type", "chessboard | charuco: the board of --scene board (chessboard)"},
     {"--trajectory", "trajectory.type", "straight | square | figure8 | tank-turn | random (square)"},
     {"--frames", "frames", "number of frames (400)"},
     {"--fps", "fps", "frame rate [Hz] (20)"},
@@ -70,7 +72,9 @@ std::string usage() {
         "       kuupvo-synth [options] --bench\n"
         "\n"
         "  --out DIR          write image_0/%06d.png, times.txt, poses.txt, groundtruth.txt, camera.json,\n"
-        "                     wheel_odometry.txt and params.json into DIR\n"
+        "                     wheel_odometry.txt and params.json into DIR; with --scene board, one view\n"
+        "                     of the board per frame: image_0/%06d.png, camera.json, board_poses.txt and\n"
+        "                     params.json (set the board with --set board.pattern.columns=12 and so on)\n"
         "  --params FILE      start from a params.json (e.g. one written before; options below override it)\n"
         "  --set KEY=VALUE    set any parameter by its path, e.g. --set camera.pitch_down_deg=12\n";
     for (const Shorthand& s : kShorthands) {

@@ -6,6 +6,7 @@
 
 #include "common/camera_calibration.hpp"
 #include "common/config/schema.hpp"
+#include "vo/calibration/calibration_board.hpp"
 
 namespace kuupvo::synth {
 
@@ -149,7 +150,40 @@ void describe(V& v, WheelOdometryParams& c) {
     v.field("scale_bias", c.scale_bias, config::Range<double>{-0.5, 0.5});
 }
 
+enum class SceneType { terrain, board };
+
+inline constexpr std::array<config::Name<SceneType>, 2> kSceneTypeNames{{
+    {"terrain", SceneType::terrain},
+    {"board", SceneType::board},
+}};
+
+/// Views of a calibration board held at random poses in front of the camera (scene "board"), one per frame.
+struct BoardSceneParams {
+    vo::BoardSpec pattern;        ///< the board, as kuupvo-calibrate's flags describe it
+    double min_span_deg = 25;     ///< smallest angle the board's width subtends at the camera [deg], [1, 170]
+    double max_span_deg = 60;     ///< largest such angle [deg], [1, 170]
+    double max_tilt_deg = 50;     ///< largest angle between the board's normal and the line of sight [deg], [0, 80]
+    double max_roll_deg = 30;     ///< largest turn of the board about its normal [deg], [0, 180]
+    bool partial_views = false;   ///< ChArUco: views may show only part of the board (at least half its corners)
+    double background = 0.4;      ///< radiance of the plain wall behind the board, [0, 1]
+};
+
+template <class V>
+void describe(V& v, BoardSceneParams& c) {
+    v.section("pattern", c.pattern);
+    v.field("min_span_deg", c.min_span_deg, config::Range<double>{1, 170});
+    v.field("max_span_deg", c.max_span_deg, config::Range<double>{1, 170});
+    v.check(c.min_span_deg <= c.max_span_deg, "max_span_deg", "must not be smaller than min_span_deg");
+    v.field("max_tilt_deg", c.max_tilt_deg, config::Range<double>{0, 80});
+    v.field("max_roll_deg", c.max_roll_deg, config::Range<double>{0, 180});
+    v.field("partial_views", c.partial_views);
+    v.check(!c.partial_views || c.pattern.type == vo::BoardPattern::charuco, "partial_views",
+            "needs a ChArUco pattern: a chessboard is found only when all of it is in view");
+    v.field("background", c.background, config::Range<double>{0, 1});
+}
+
 struct SynthParams {
+    SceneType scene = SceneType::terrain;  ///< terrain: a drive over regolith; board: views of a calibration board
     int frames = 400;          ///< number of frames, [1, 1000000]
     double fps = 20;           ///< frame rate [Hz], [0.1, 1000]
     int seed = 1;              ///< seed of every random choice (terrain, random drive, noise), [0, 2^31-1]
@@ -159,10 +193,12 @@ struct SynthParams {
     TrajectoryParams trajectory;
     SensorParams sensor;
     WheelOdometryParams wheel_odometry;
+    BoardSceneParams board;
 };
 
 template <class V>
 void describe(V& v, SynthParams& c) {
+    v.choice("scene", c.scene, kSceneTypeNames);
     v.field("frames", c.frames, config::Range<int>{1, 1000000});
     v.field("fps", c.fps, config::Range<double>{0.1, 1000});
     v.field("seed", c.seed, config::Range<int>{0, 2147483647});
@@ -172,6 +208,7 @@ void describe(V& v, SynthParams& c) {
     v.section("trajectory", c.trajectory);
     v.section("sensor", c.sensor);
     v.section("wheel_odometry", c.wheel_odometry);
+    v.section("board", c.board);
 }
 
 }  // namespace kuupvo::synth
