@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
@@ -18,6 +19,15 @@ constexpr int kMaxOutlierRounds = 10;
 /// Bearings further off axis than this (cos of 80 degrees) are left out of the pinhole start of the pose fit:
 /// their normalised coordinates run off towards infinity. The pixel-space refinement uses every corner.
 constexpr double kMinForwardComponent = 0.17;
+
+/// cv::fisheye::calibrate starts each view's pose from a homography of its corners' undistorted (pinhole)
+/// coordinates, which run off to infinity towards 90 degrees off axis. It starts from f = width / pi, which puts
+/// the edge of a 160 degree image at 90 degrees; so a first solve uses only views within this share of the image
+/// width from the centre, and its lens tells which corners of the others are too far off axis to start from.
+constexpr double kCentralRadiusOfWidth = 0.4;
+/// Corners further off axis than this (under the first solve's lens) are left out of the fisheye solve.
+constexpr double kMaxFisheyeAngle_deg = 85;
+constexpr std::size_t kMinCornersPerView = 6;
 
 struct Solved {
     CameraCalibration camera;
@@ -41,7 +51,9 @@ std::optional<double> squared_error(const vo::CameraModel& camera, const Eigen::
     return sum;
 }
 
-Result<Solved> solve(const std::vector<const BoardView*>& views, cv::Size size, const CalibrationSettings& settings) {
+/// One run of OpenCV's solver; `guess`, when given, is where a fisheye solve starts.
+Result<Solved> solve(const std::vector<const BoardView*>& views, cv::Size size, const CalibrationSettings& settings,
+                     const std::optional<CameraCalibration>& guess = std::nullopt) {
     std::vector<std::vector<cv::Point3f>> board_points;
     std::vector<std::vector<cv::Point2f>> image_points;
     for (const BoardView* view : views) {
@@ -59,8 +71,13 @@ Result<Solved> solve(const std::vector<const BoardView*>& views, cv::Size size, 
         if (settings.model == CameraModelType::kannala_brandt) {
             cv::Matx33d K;
             cv::Vec4d D;
-            cv::fisheye::calibrate(board_points, image_points, size, K, D, out.rvecs, out.tvecs,
-                                   cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW, criteria);
+            int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW;
+            if (guess) {
+                K = cv::Matx33d(guess->fx, 0, guess->cx, 0, guess->fy, guess->cy, 0, 0, 1);
+                for (int k = 0; k < 4; ++k) D[k] = guess->distortion[static_cast<std::size_t>(k)];
+                flags |= cv::fisheye::CALIB_USE_INTRINSIC_GUESS;
+            }
+            cv::fisheye::calibrate(board_points, image_points, size, K, D, out.rvecs, out.tvecs, flags, criteria);
             c.fx = K(0, 0);
             c.fy = K(1, 1);
             c.cx = K(0, 2);
@@ -165,6 +182,46 @@ std::optional<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> fit_board_pose(const 
     return std::make_pair(R, t);
 }
 
+/// The fisheye solve's start: a first solve on the views near the centre, and the views with the corners too far
+/// off axis for its pose start left out (views left with too few corners are dropped and named in `dropped`).
+/// No start (and every view as it is) when fewer than three views lie near the centre.
+Result<std::optional<CameraCalibration>> fisheye_start(std::vector<BoardView>& views, cv::Size size,
+                                                       const CalibrationSettings& settings,
+                                                       std::vector<ViewError>& dropped) {
+    const cv::Point2f centre(0.5f * (size.width - 1), 0.5f * (size.height - 1));
+    std::vector<const BoardView*> central;
+    for (const BoardView& view : views) {
+        const bool near_centre = std::all_of(view.corners.image_points.begin(), view.corners.image_points.end(),
+                                             [&](const cv::Point2f& p) { return cv::norm(p - centre) < kCentralRadiusOfWidth * size.width; });
+        if (near_centre) central.push_back(&view);
+    }
+    if (central.size() < 3) return std::optional<CameraCalibration>();
+    auto first = solve(central, size, settings);
+    if (!first) return first.error();
+    auto lens = vo::CameraModel::create(first->camera);
+    if (!lens) return std::optional<CameraCalibration>(first->camera);
+    const double min_forward = std::cos(kMaxFisheyeAngle_deg * 3.14159265358979323846 / 180.0);
+    std::vector<BoardView> kept;
+    for (BoardView& view : views) {
+        BoardView near_axis{view.name, {}};
+        for (std::size_t k = 0; k < view.corners.image_points.size(); ++k) {
+            const cv::Point2f& p = view.corners.image_points[k];
+            const auto ray = lens->unproject(Eigen::Vector2d(p.x, p.y));
+            if (!ray || ray->z() < min_forward) continue;
+            near_axis.corners.image_points.push_back(p);
+            near_axis.corners.board_points.push_back(view.corners.board_points[k]);
+        }
+        if (near_axis.corners.image_points.size() < kMinCornersPerView) {
+            dropped.push_back({view.name, std::numeric_limits<double>::infinity(),
+                               static_cast<int>(view.corners.image_points.size())});
+            continue;
+        }
+        kept.push_back(std::move(near_axis));
+    }
+    views = std::move(kept);
+    return std::optional<CameraCalibration>(first->camera);
+}
+
 }  // namespace
 
 Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size image_size,
@@ -174,11 +231,24 @@ Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size imag
         return make_error(log::str("too few usable views: the board was found in ", views.size(), " image",
                                    views.size() == 1 ? "" : "s", ", and a calibration needs at least ",
                                    settings.min_views, " (--min-views); take more views"));
-    std::vector<const BoardView*> active;
-    for (const BoardView& view : views) active.push_back(&view);
     Calibration result;
+    std::vector<BoardView> solvable = views;
+    std::optional<CameraCalibration> guess;
+    if (settings.model == CameraModelType::kannala_brandt) {
+        auto start = fisheye_start(solvable, image_size, settings, result.dropped);
+        if (!start) return start.error();
+        guess = *start;
+    }
+    std::vector<const BoardView*> active;
+    for (const BoardView& view : solvable) active.push_back(&view);
     for (int round = 0;; ++round) {
-        auto solved = solve(active, image_size, settings);
+        if (active.size() < needed)
+            return make_error(log::str("too few usable views: ", active.size(), " remain after dropping ",
+                                       result.dropped.size(), " (outliers, or too few corners within ",
+                                       kMaxFisheyeAngle_deg, " degrees of the axis) and a calibration needs at "
+                                       "least ", settings.min_views, " (--min-views); the views may be blurred, "
+                                       "or the lens model wrong"));
+        auto solved = solve(active, image_size, settings, guess);
         if (!solved) return solved.error();
         auto model = vo::CameraModel::create(solved->camera);
         if (!model)
@@ -218,11 +288,6 @@ Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size imag
             return result;
         }
         result.dropped.insert(result.dropped.end(), outliers.begin(), outliers.end());
-        if (kept.size() < needed)
-            return make_error(log::str("too few usable views: after dropping ", result.dropped.size(),
-                                       " outlier view(s) with errors above ", threshold, " px, ", kept.size(),
-                                       " remain and a calibration needs at least ", settings.min_views,
-                                       " (--min-views); the views may be blurred, or the lens model wrong"));
         active = std::move(kept);
     }
 }

@@ -50,7 +50,14 @@ BoardScene::BoardScene(const SynthParams& params, vo::CameraModel camera, vo::Ca
       board_(std::move(board)),
       print_(board_.image(kPrintPixelsPerSquare)),
       bearings_(pixel_bearings(camera_)),
-      sensor_(params.sensor, static_cast<std::uint64_t>(params.seed)) {}
+      sensor_(params.sensor, static_cast<std::uint64_t>(params.seed)),
+      backdrop_(camera_.height(), camera_.width(), CV_32FC1, cv::Scalar(params.board.background)) {
+    for (int v = 0; v < backdrop_.rows; ++v) {
+        float* row = backdrop_.ptr<float>(v);
+        for (int u = 0; u < backdrop_.cols; ++u)
+            if (std::isnan(bearings_[static_cast<std::size_t>(v) * backdrop_.cols + u].x())) row[u] = 0.0f;  // outside the lens
+    }
+}
 
 std::vector<Eigen::Vector3d> BoardScene::inner_corners_in_print() const {
     const vo::BoardSpec& spec = board_.spec();
@@ -128,12 +135,7 @@ Status BoardScene::place_views() {
 
 cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
     const int width = camera_.width(), height = camera_.height();
-    cv::Mat radiance(height, width, CV_32FC1, cv::Scalar(params_.board.background));
-    for (int v = 0; v < height; ++v) {
-        float* row = radiance.ptr<float>(v);
-        for (int u = 0; u < width; ++u)
-            if (std::isnan(bearings_[static_cast<std::size_t>(v) * width + u].x())) row[u] = 0.0f;  // outside the lens
-    }
+    cv::Mat radiance = backdrop_.clone();
     // Only the pixels around the print are traced: its outline's bounding box, one pixel wider for interpolation.
     const double print_width = print_.texels.cols * print_.metres_per_texel;
     const double print_height = print_.texels.rows * print_.metres_per_texel;
@@ -199,10 +201,21 @@ cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
         float* row = radiance.ptr<float>(v);
         for (int u = u0; u <= u1; ++u) {
             if (std::isnan(bearings_[static_cast<std::size_t>(v) * width + u].x())) continue;
+            const double x = u - u0, y = v - v0;
+            const auto at = [&](int i, int j) {
+                return sample(x + (i + 0.5) / kSupersampling - 0.5, y + (j + 0.5) / kSupersampling - 0.5);
+            };
+            // A pixel whose four outermost samples agree lies inside one square or marker cell: a pixel covers
+            // fewer texels than the smallest such cell has, so nothing else can hide between them.
+            constexpr int last = kSupersampling - 1;
+            const float corner = at(0, 0);
+            if (at(last, 0) == corner && at(0, last) == corner && at(last, last) == corner) {
+                row[u] = corner;
+                continue;
+            }
             float sum = 0;
             for (int j = 0; j < kSupersampling; ++j)
-                for (int i = 0; i < kSupersampling; ++i)
-                    sum += sample(u - u0 + (i + 0.5) / kSupersampling - 0.5, v - v0 + (j + 0.5) / kSupersampling - 0.5);
+                for (int i = 0; i < kSupersampling; ++i) sum += at(i, j);
             row[u] = sum / kSamples;
         }
     }

@@ -55,6 +55,7 @@ private:
     vo::BoardImage print_;
     std::vector<Eigen::Vector3f> bearings_;
     SensorEncoder sensor_;
+    cv::Mat backdrop_;  ///< the wall behind the board as the lens sees it, black outside its field of view
     std::vector<Pose> poses_;
 };
 
