@@ -65,6 +65,26 @@ bool spread_in_two_directions(const std::vector<cv::Point3f>& points, double squ
     return smallest_variance >= 0.09 * square_m * square_m;  // a spread of at least 0.3 squares
 }
 
+/// ChArUco corners refined again, each with a window that stays clear of the markers around it. OpenCV's own
+/// refinement shifts its result by half a pixel (from 4.5.4 until a 2026 fix: opencv PR 28380), so the corners
+/// are re-refined here from where it left them, which cornerSubPix converges from whatever the start.
+void refine_charuco_corners(const cv::Mat& grey, std::vector<cv::Point2f>& corners,
+                            const std::vector<std::vector<cv::Point2f>>& marker_corners) {
+    const cv::TermCriteria criteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3);
+    for (cv::Point2f& corner : corners) {
+        double nearest_marker = 1e9;
+        for (const auto& marker : marker_corners)
+            for (const cv::Point2f& m : marker) nearest_marker = std::min(nearest_marker, static_cast<double>(cv::norm(m - corner)));
+        // A square window of half-size w reaches w * sqrt(2) from its centre: keep that short of the nearest marker.
+        const int half_window = static_cast<int>(0.65 * nearest_marker);
+        if (half_window < 2) continue;
+        std::vector<cv::Point2f> refined{corner};
+        cv::cornerSubPix(grey, refined, cv::Size(std::min(half_window, 11), std::min(half_window, 11)), cv::Size(-1, -1),
+                         criteria);
+        if (cv::norm(refined[0] - corner) < 0.5 * half_window) corner = refined[0];
+    }
+}
+
 }  // namespace
 
 int dictionary_size(ArucoDictionary dictionary) {
@@ -133,16 +153,17 @@ std::optional<BoardCorners> CalibrationBoard::detect_chessboard(const cv::Mat& g
 std::optional<BoardCorners> CalibrationBoard::detect_charuco(const cv::Mat& grey) const {
     std::vector<cv::Point2f> corners;
     std::vector<int> ids;
-#if KUUPVO_ARUCO_IN_OBJDETECT
-    charuco_->detector.detectBoard(grey, corners, ids);
-#else
     std::vector<std::vector<cv::Point2f>> marker_corners;
     std::vector<int> marker_ids;
+#if KUUPVO_ARUCO_IN_OBJDETECT
+    charuco_->detector.detectBoard(grey, corners, ids, marker_corners, marker_ids);
+#else
     cv::aruco::detectMarkers(grey, charuco_->dictionary, marker_corners, marker_ids, charuco_->parameters);
     if (marker_ids.empty()) return std::nullopt;
     cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, grey, charuco_->board, corners, ids);
 #endif
     if (corners.size() < kMinCharucoCorners || corners.size() != ids.size()) return std::nullopt;
+    refine_charuco_corners(grey, corners, marker_corners);
     BoardCorners found;
     for (std::size_t k = 0; k < ids.size(); ++k) {
         if (ids[k] < 0 || static_cast<std::size_t>(ids[k]) >= charuco_->corner_positions.size()) continue;
