@@ -4,13 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/config/json_visitors.hpp"
 #include "common/log.hpp"
+#include "common/text_file.hpp"
 #include "vo/camera/undistorter.hpp"
 
 namespace kuupvo::calibrate {
@@ -31,14 +31,6 @@ std::string fixed(double value, int decimals) {
     char text[64];
     std::snprintf(text, sizeof text, "%.*f", decimals, value);
     return text;
-}
-
-Status write_file(const std::filesystem::path& file, const std::string& text) {
-    std::ofstream out(file, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) return make_error("cannot write " + file.string());
-    return {};
 }
 
 }  // namespace
@@ -138,8 +130,8 @@ Status write_outputs(const std::string& folder, const Calibration& calibration, 
     fs::create_directories(folder, ec);
     if (ec) return make_error("cannot create " + folder + ": " + ec.message());
     const fs::path root(folder);
-    if (auto ok = write_file(root / "camera.json", camera_block(calibration.camera)); !ok) return ok;
-    if (auto ok = write_file(root / "report.txt", report_text(calibration, coverage, inputs)); !ok) return ok;
+    if (auto ok = write_text_file((root / "camera.json").string(), camera_block(calibration.camera)); !ok) return ok;
+    if (auto ok = write_text_file((root / "report.txt").string(), report_text(calibration, coverage, inputs)); !ok) return ok;
     const fs::path heat_file = root / "coverage.png";
     if (!cv::imwrite(heat_file.string(), coverage_heat_map(coverage, views)))
         return make_error("cannot write " + heat_file.string());

@@ -6,10 +6,9 @@
 #include <filesystem>
 
 #include <Eigen/Geometry>
-#include <opencv2/imgcodecs.hpp>
 
-#include "common/config/json_visitors.hpp"
 #include "common/log.hpp"
+#include "common/text_file.hpp"
 #include "tools/synth/pixel_rays.hpp"
 #include "tools/synth/random.hpp"
 
@@ -229,14 +228,10 @@ cv::Mat BoardScene::render(int view) const {
 Status write_board_views(const BoardScene& scene, const std::string& folder, const Progress& progress) {
     namespace fs = std::filesystem;
     std::error_code ec;
-    const fs::path root(folder), images = fs::path(folder) / "image_0";
-    fs::create_directories(images, ec);
-    if (ec) return make_error("cannot create " + images.string() + ": " + ec.message());
-
-    nlohmann::json camera_document;
-    camera_document["camera"] = config::write(scene.camera().calibration());
-    if (auto ok = write_text(root / "camera.json", camera_document.dump(2) + "\n"); !ok) return ok;
-    if (auto ok = write_text(root / "params.json", config::write(scene.params()).dump(2) + "\n"); !ok) return ok;
+    const fs::path root(folder);
+    fs::create_directories(root, ec);
+    if (ec) return make_error("cannot create " + root.string() + ": " + ec.message());
+    if (auto ok = write_camera_and_params(root, scene.camera().calibration(), scene.params()); !ok) return ok;
     std::string poses;
     for (int k = 0; k < scene.views(); ++k) {
         const Eigen::Matrix<double, 3, 4> m = scene.pattern_pose(k).matrix3x4();
@@ -249,16 +244,8 @@ Status write_board_views(const BoardScene& scene, const std::string& folder, con
         }
         poses += "\n";
     }
-    if (auto ok = write_text(root / "board_poses.txt", poses); !ok) return ok;
-
-    for (int k = 0; k < scene.views(); ++k) {
-        char name[32];
-        std::snprintf(name, sizeof name, "%06d.png", k);
-        const fs::path file = images / name;
-        if (!cv::imwrite(file.string(), scene.render(k))) return make_error("cannot write " + file.string());
-        if (progress) progress(k + 1, scene.views());
-    }
-    return {};
+    if (auto ok = write_text_file((root / "board_poses.txt").string(), poses); !ok) return ok;
+    return write_images(root / "image_0", scene.views(), [&scene](int k) { return scene.render(k); }, progress);
 }
 
 }  // namespace kuupvo::synth

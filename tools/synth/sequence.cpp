@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/config/json_visitors.hpp"
 #include "common/log.hpp"
+#include "common/text_file.hpp"
 #include "common/trajectory/trajectory_io.hpp"
 #include "tools/synth/random.hpp"
 
@@ -103,11 +103,26 @@ std::vector<double> Sequence::wheel_odometry() const {
     return distance;
 }
 
-Status write_text(const std::filesystem::path& file, const std::string& text) {
-    std::ofstream out(file, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) return make_error("cannot write " + file.string());
+Status write_camera_and_params(const std::filesystem::path& folder, const CameraCalibration& camera,
+                               const SynthParams& params) {
+    nlohmann::json camera_document;
+    camera_document["camera"] = config::write(camera);
+    if (auto ok = write_text_file((folder / "camera.json").string(), camera_document.dump(2) + "\n"); !ok) return ok;
+    return write_text_file((folder / "params.json").string(), config::write(params).dump(2) + "\n");
+}
+
+Status write_images(const std::filesystem::path& folder, int count, const std::function<cv::Mat(int)>& render,
+                    const Progress& progress) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);
+    if (ec) return make_error("cannot create " + folder.string() + ": " + ec.message());
+    for (int k = 0; k < count; ++k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%06d.png", k);
+        const std::filesystem::path file = folder / name;
+        if (!cv::imwrite(file.string(), render(k))) return make_error("cannot write " + file.string());
+        if (progress) progress(k + 1, count);
+    }
     return {};
 }
 
@@ -124,15 +139,10 @@ std::string format(const char* pattern, double a) {
 Status write_sequence(Sequence& sequence, const std::string& folder, const Progress& progress) {
     namespace fs = std::filesystem;
     std::error_code ec;
-    const fs::path root(folder), images = fs::path(folder) / "image_0";
-    fs::create_directories(images, ec);
-    if (ec) return make_error("cannot create " + images.string() + ": " + ec.message());
-
-    const SynthParams& params = sequence.params();
-    nlohmann::json camera_document;
-    camera_document["camera"] = config::write(sequence.camera().calibration());
-    if (auto ok = write_text(root / "camera.json", camera_document.dump(2) + "\n"); !ok) return ok;
-    if (auto ok = write_text(root / "params.json", config::write(params).dump(2) + "\n"); !ok) return ok;
+    const fs::path root(folder);
+    fs::create_directories(root, ec);
+    if (ec) return make_error("cannot create " + root.string() + ": " + ec.message());
+    if (auto ok = write_camera_and_params(root, sequence.camera().calibration(), sequence.params()); !ok) return ok;
 
     kuupvo::Trajectory ground_truth;  // T_w_c at each frame
     std::string wheel = "# timestamp [s], distance [m]: the rover centre's path length from the wheel encoders "
@@ -147,16 +157,9 @@ Status write_sequence(Sequence& sequence, const std::string& folder, const Progr
     if (auto ok = write_kitti((root / "poses.txt").string(), ground_truth, (root / "times.txt").string()); !ok)
         return ok;
     if (auto ok = write_tum((root / "groundtruth.txt").string(), ground_truth); !ok) return ok;
-    if (auto ok = write_text(root / "wheel_odometry.txt", wheel); !ok) return ok;
-
-    for (int k = 0; k < sequence.frames(); ++k) {
-        char name[32];
-        std::snprintf(name, sizeof name, "%06d.png", k);
-        const fs::path file = images / name;
-        if (!cv::imwrite(file.string(), sequence.render(k))) return make_error("cannot write " + file.string());
-        if (progress) progress(k + 1, sequence.frames());
-    }
-    return {};
+    if (auto ok = write_text_file((root / "wheel_odometry.txt").string(), wheel); !ok) return ok;
+    return write_images(root / "image_0", sequence.frames(), [&sequence](int k) { return sequence.render(k); },
+                        progress);
 }
 
 }  // namespace kuupvo::synth

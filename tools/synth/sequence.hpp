@@ -64,8 +64,13 @@ private:
 /// Called after each frame written: (frames done, frames in all).
 using Progress = std::function<void(int, int)>;
 
-/// Writes `text` to `file` as it is; an error naming the file when that fails.
-Status write_text(const std::filesystem::path& file, const std::string& text);
+/// Writes camera.json ({"camera": {...}}, the calibration rendered with) and params.json into `folder`.
+Status write_camera_and_params(const std::filesystem::path& folder, const CameraCalibration& camera,
+                               const SynthParams& params);
+
+/// Writes `count` images, render(0) ... render(count - 1), as %06d.png into `folder` (created if needed).
+Status write_images(const std::filesystem::path& folder, int count, const std::function<cv::Mat(int)>& render,
+                    const Progress& progress);
 
 /// Renders the sequence into `folder` (created if needed; existing files of the layout are overwritten).
 Status write_sequence(Sequence& sequence, const std::string& folder, const Progress& progress = {});
