@@ -2,9 +2,10 @@
 # Installs the Debian packages kuupvo builds and tests with. With --if-missing it only acts when one is absent,
 # so `make test` can call it every time a fresh build tree is configured. Works as root, uses sudo otherwise.
 set -eu
-PACKAGES="g++ make pkg-config libopencv-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
+PACKAGES="g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
 liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev libceres-dev \
 python3 python3-matplotlib python3-numpy iproute2"
+# libopencv-contrib-dev: the ArUco headers (ChArUco boards) of OpenCV 4.5 and 4.6.
 # lcm-spy's types are compiled to a jar: any JDK will do, Debian's default one when none is there.
 command -v javac >/dev/null 2>&1 || PACKAGES="$PACKAGES default-jdk-headless"
 

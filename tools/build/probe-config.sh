@@ -21,8 +21,9 @@ if pkg-config --exists libcamera; then have_libcamera=1; pkgs="$pkgs libcamera";
 
 # Third-party headers become system includes: -Werror must not fire on them.
 cflags=$(pkg-config --cflags $pkgs | sed 's/-I/-isystem /g')
-# OpenCV: only the modules kuupvo uses (pkg-config would list every contrib module).
-opencv_libs="$(pkg-config --libs-only-L opencv4) -lopencv_aruco -lopencv_calib3d -lopencv_features2d -lopencv_flann \
+# OpenCV: only the modules kuupvo uses (pkg-config would list every contrib module). ArUco is contrib's aruco up to
+# OpenCV 4.6 and part of objdetect from 4.7 (vo/calibration/calibration_board.cpp), so both are linked.
+opencv_libs="$(pkg-config --libs-only-L opencv4) -lopencv_aruco -lopencv_objdetect -lopencv_calib3d -lopencv_features2d -lopencv_flann \
 -lopencv_video -lopencv_videoio -lopencv_imgcodecs -lopencv_imgproc -lopencv_core"
 other_pkgs=$(echo "$pkgs" | sed 's/opencv4//')
 libs="$opencv_libs $(pkg-config --libs $other_pkgs) -lceres -lglog"
