@@ -39,7 +39,9 @@ struct Calibration {
     CameraCalibration camera;
     double rms_px = 0;              ///< RMS reprojection error over every corner of the views used [px]
     std::vector<ViewError> used;    ///< in the order given
-    std::vector<ViewError> dropped; ///< outliers, with the error that made them one
+    /// Outliers, with the error that made them one; infinite for a fisheye view left with too few corners within
+    /// 85 degrees of the axis, where OpenCV's solver cannot start from.
+    std::vector<ViewError> dropped;
 };
 
 /// Calibrates from the views (all of one image size). Errors: fewer views than settings.min_views (before or after

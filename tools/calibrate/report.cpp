@@ -110,7 +110,10 @@ std::string report_text(const Calibration& calibration, const Coverage& coverage
     text += "\nviews used (RMS error [px], corners):\n";
     for (const ViewError& e : calibration.used) text += "  " + e.name + "  " + fixed(e.rms_px, 3) + "  " + std::to_string(e.corners) + "\n";
     text += log::str("\noutliers dropped: ", calibration.dropped.size(), "\n");
-    for (const ViewError& e : calibration.dropped) text += "  " + e.name + "  " + fixed(e.rms_px, 3) + " px\n";
+    for (const ViewError& e : calibration.dropped)
+        text += "  " + e.name + "  " +
+                (std::isfinite(e.rms_px) ? fixed(e.rms_px, 3) + " px" : std::string("too few corners near enough the axis")) +
+                "\n";
     if (!inputs.no_board.empty()) {
         text += log::str("\nimages without the board: ", inputs.no_board.size(), "\n");
         for (const std::string& name : inputs.no_board) text += "  " + name + "\n";

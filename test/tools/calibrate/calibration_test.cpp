@@ -5,12 +5,14 @@
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "common/config/json_visitors.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "test/support/data.hpp"
 #include "tools/calibrate/calibrate_cli.hpp"
 #include "tools/calibrate/calibration.hpp"
+#include "tools/calibrate/image_input.hpp"
 #include "tools/synth/board_scene.hpp"
 
 using namespace kuupvo;
@@ -270,4 +272,27 @@ TEST_CASE("calibrate CLI: flags set the board and the model, bad ones are named"
     CHECK(error_of({"--out", "b"}).find("no input") == 0);
     CHECK(error_of({"--input", "a"}).find("no output folder") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--wobble", "1"}) == "unknown option '--wobble' (see --help)");
+}
+
+TEST_CASE("calibrate input: every n-th frame of a video, named by its index, as grey images") {
+    kuupvo::test::TempDir dir;
+    const std::string file = dir.file("views.avi");
+    {
+        cv::VideoWriter writer(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, cv::Size(160, 90), true);
+        REQUIRE(writer.isOpened());
+        for (int i = 0; i < 7; ++i) writer.write(cv::Mat(90, 160, CV_8UC3, cv::Scalar(20 + 30 * i, 20 + 30 * i, 20 + 30 * i)));
+    }
+    std::vector<std::string> names;
+    std::vector<int> greys;
+    auto summary = for_each_image(file, 3, [&](const InputImage& image) {
+        names.push_back(image.name);
+        CHECK(image.grey.type() == CV_8UC1);
+        greys.push_back(image.grey.at<std::uint8_t>(45, 80));
+    });
+    REQUIRE_MESSAGE(summary.ok(), summary.message());
+    CHECK(summary->images == 3);
+    CHECK(summary->size == cv::Size(160, 90));
+    CHECK(names == std::vector<std::string>{"frame 0", "frame 3", "frame 6"});
+    REQUIRE(greys.size() == 3);
+    CHECK(std::abs(greys[1] - 110) <= 4);  // MJPG is lossy
 }
