@@ -157,7 +157,8 @@ cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
     }
     const int u0 = std::max(0, static_cast<int>(std::floor(u_min)) - 2), u1 = std::min(width - 1, static_cast<int>(std::ceil(u_max)) + 2);
     const int v0 = std::max(0, static_cast<int>(std::floor(v_min)) - 2), v1 = std::min(height - 1, static_cast<int>(std::ceil(v_max)) + 2);
-    if (u0 > u1 || v0 > v1) return radiance;
+    // The interpolation below needs two pixel centres each way; a print that thin at the image's edge shows nothing.
+    if (u1 - u0 < 1 || v1 - v0 < 1) return radiance;
 
     // Print coordinates [texels] at each pixel centre of the box: the pixel's ray met with the print's plane.
     const int box_w = u1 - u0 + 1, box_h = v1 - v0 + 1;

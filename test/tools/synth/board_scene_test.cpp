@@ -9,6 +9,7 @@
 #include "common/config/json_visitors.hpp"
 #include "test/support/data.hpp"
 #include "tools/synth/board_scene.hpp"
+#include "tools/synth/synth_cli.hpp"
 
 using namespace kuupvo;
 using namespace kuupvo::synth;
@@ -143,4 +144,17 @@ TEST_CASE("synth board: a board that cannot fit the image is an error that says 
     auto read = config::read(nlohmann::json::parse(config::write(chessboard_partial).dump()), SynthParams{});
     REQUIRE_FALSE(read.ok());
     CHECK(read.message().find("board.partial_views: needs a ChArUco pattern") == 0);
+}
+
+TEST_CASE("synth CLI: --scene board and --board choose the board scene and its pattern") {
+    auto options = parse_arguments({"--scene", "board", "--board", "charuco", "--set", "board.partial_views=true",
+                                    "--set", "board.pattern.columns=8", "--frames", "5", "--out", "x"});
+    REQUIRE_MESSAGE(options.ok(), options.message());
+    CHECK(options->params.scene == SceneType::board);
+    CHECK(options->params.board.pattern.type == vo::BoardPattern::charuco);
+    CHECK(options->params.board.partial_views);
+    CHECK(options->params.board.pattern.columns == 8);
+    auto bad = parse_arguments({"--scene", "board", "--board", "hexagons", "--out", "x"});
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.message().find("board.pattern.type: 'hexagons' is not one of: chessboard, charuco") == 0);
 }
