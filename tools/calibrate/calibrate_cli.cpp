@@ -121,6 +121,8 @@ Result<CalibrateOptions> parse_arguments(const std::vector<std::string>& argumen
     auto spec = config::read(board, vo::BoardSpec{}, "board");
     if (!spec) return spec.error();
     options.board = *spec;
+    if (options.settings.estimate_k3 && options.settings.model != CameraModelType::pinhole_radtan)
+        return make_error("--k3 is for the pinhole model (--model pinhole): the fisheye model always has k1..k4");
     if (options.undistort_fov_deg < 0)
         options.undistort_fov_deg = options.settings.model == CameraModelType::kannala_brandt ? kFisheyeSampleFov_deg : 0;
     if (options.input.empty()) return make_error("no input: give --input FOLDER or --input VIDEO (see --help)");

@@ -269,6 +269,7 @@ TEST_CASE("calibrate CLI: flags set the board and the model, bad ones are named"
               .find("board.dictionary: holds fewer markers") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--model", "fish"}).find("--model: 'fish' is not one of") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--every", "0"}).find("--every: 0 is not a whole number") == 0);
+    CHECK(error_of({"--input", "a", "--out", "b", "--k3"}).find("--k3 is for the pinhole model") == 0);
     CHECK(error_of({"--out", "b"}).find("no input") == 0);
     CHECK(error_of({"--input", "a"}).find("no output folder") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--wobble", "1"}) == "unknown option '--wobble' (see --help)");
