@@ -11,6 +11,7 @@
 #include "common/log.hpp"
 #include "common/result.hpp"
 #include "daemon/frame_budget.hpp"
+#include "daemon/wheel_feed.hpp"
 #include "ipc/frame_ring/frame_ring.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "vo/pipeline_config.hpp"
@@ -58,6 +59,7 @@ struct KuupvodConfig {
     LoopConfig loop;                 ///< the VO loop's budget per frame and its load shedding
     vo::PipelineConfig vo;
     ipc::LcmConfig lcm;
+    WheelOdometryConfig wheel_odometry;  ///< where the scale estimator's wheel readings come from (vo.scale)
 };
 
 template <class V>
@@ -70,6 +72,7 @@ void describe(V& v, KuupvodConfig& c) {
     v.section("loop", c.loop);
     v.section("vo", c.vo);
     v.section("lcm", c.lcm);
+    v.section("wheel_odometry", c.wheel_odometry);
 }
 
 /// Reads a config document over the built-in defaults.

@@ -4,7 +4,7 @@
 
 namespace kuupvo::daemon {
 
-ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time) {
+ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time, bool scale_is_metric) {
     ipc::PoseReport report;
     report.capture_time = odometry.capture_time;
     report.publish_time = publish_time;
@@ -15,7 +15,7 @@ ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time
         case vo::TrackingState::tracking: report.tracking_state = ipc::TrackingState::tracking; break;
         case vo::TrackingState::lost: report.tracking_state = ipc::TrackingState::lost; break;
     }
-    report.scale_is_metric = false;
+    report.scale_is_metric = scale_is_metric;
     report.reset_counter = static_cast<int>(odometry.reset_counter);
     report.is_keyframe = odometry.keyframe;
     report.inlier_count = odometry.inliers;

@@ -12,8 +12,9 @@
 
 namespace kuupvo::daemon {
 
-/// The pose message of one processed frame. A monocular VO has no metric scale, so scale_is_metric is false.
-ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time);
+/// The pose message of one processed frame; `scale_is_metric` says whether its pose is in metres (the scale
+/// estimator is confident) or in the VO's own unit.
+ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time, bool scale_is_metric = false);
 
 /// starting until the first frame is processed, camera_lost while a live source has no camera, otherwise the VO's
 /// tracking state of the last frame. The loop itself says stopping in its last report.

@@ -31,6 +31,11 @@ void RunSummary::set_source(const std::string& name, const capture::FrameSourceC
     source_counters_ = counters;
 }
 
+void RunSummary::set_scale(const vo::MetricOdometry& last, const std::string& wheel_source) {
+    scale_ = last;
+    wheel_source_ = wheel_source;
+}
+
 double RunSummary::mean_ms(std::size_t stage) const {
     const auto& v = stage_ms_[stage];
     if (v.empty()) return 0;
@@ -70,6 +75,24 @@ std::string RunSummary::report() const {
                   frames_ ? 100.0 * static_cast<double>(with_pose_) / static_cast<double>(frames_) : 0.0,
                   static_cast<unsigned long long>(keyframes_), resets_);
     out << line;
+    if (scale_) {
+        std::snprintf(line, sizeof line,
+                      "  scale             %.6g m per VO unit, %s, from %s (%d camera-height, %d wheel "
+                      "measurements in the window), relative uncertainty %.2f%%\n",
+                      scale_->metres_per_unit, scale_->scale_is_metric ? "metric" : "not yet metric",
+                      std::string(vo::scale_source_name(scale_->source)).c_str(), scale_->height_measurements,
+                      scale_->wheel_measurements, 100.0 * scale_->relative_sigma);
+        out << line;
+        out << "  wheel odometry    " << (wheel_source_.empty() ? "none" : wheel_source_) << "\n";
+        if (!wheel_source_.empty()) {
+            out << "  slip episodes     " << slip_episodes_.size();
+            for (const auto& [start, end] : slip_episodes_) {
+                std::snprintf(line, sizeof line, " [%.2f, %.2f] s", start.seconds(), end.seconds());
+                out << line;
+            }
+            out << "\n";
+        }
+    }
     out << "  ms per frame      mean   median\n";
     for (std::size_t i = 0; i < 5; ++i) {
         std::snprintf(line, sizeof line, "    %-14s %7.2f %8.2f\n", kStageNames[i], mean_ms(i), median_ms(i));

@@ -2,12 +2,15 @@
 // The summary kuupvod prints at the end of a replay: the loop's frame counts, the VO's tracking counts and the
 // per-stage times.
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include "capture/frame_source.hpp"
 #include "daemon/frame_budget.hpp"
 #include "vo/pipeline.hpp"
+#include "vo/scale/scale_estimator.hpp"
 
 namespace kuupvo::daemon {
 
@@ -18,6 +21,11 @@ public:
     void set_source(const std::string& name, const capture::FrameSourceCounters& counters);
     /// The loop's totals at the end of the run.
     void set_loop(const LoopCounters& counters, double budget_ms);
+    /// The scale estimator's state after the last frame, and where its wheel readings came from ("" for none).
+    void set_scale(const vo::MetricOdometry& last, const std::string& wheel_source);
+    /// A slip episode detected from `start` to `end` (capture times of its first and last frames).
+    void add_slip_episode(Timestamp start, Timestamp end) { slip_episodes_.push_back({start, end}); }
+    const std::vector<std::pair<Timestamp, Timestamp>>& slip_episodes() const { return slip_episodes_; }
 
     std::uint64_t frames() const { return frames_; }
     std::uint64_t tracked() const { return tracked_; }
@@ -41,6 +49,9 @@ private:
     std::uint64_t frames_ = 0, tracked_ = 0, with_pose_ = 0, lost_ = 0, initialising_ = 0, keyframes_ = 0;
     std::uint32_t resets_ = 0;
     std::vector<double> stage_ms_[5];
+    std::optional<vo::MetricOdometry> scale_;
+    std::string wheel_source_;
+    std::vector<std::pair<Timestamp, Timestamp>> slip_episodes_;
 };
 
 }  // namespace kuupvo::daemon

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <optional>
 
 #include "capture/live/reconnecting_source.hpp"
 #include "common/log.hpp"
@@ -112,8 +113,20 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
     auto reader = ipc::FrameRingReader::open(ring_options.name);
     if (!reader) return reader.error();
 
+    std::optional<vo::ScaleEstimator> scale;
+    std::unique_ptr<WheelFeed> wheels;
+    if (config.vo.scale.enabled) {
+        auto feed = WheelFeed::open(config.wheel_odometry, command_line.replay_path, lcm.get(),
+                                    config.lcm.channels.wheel_odometry);
+        if (!feed) return feed.error();
+        wheels = std::move(*feed);
+        scale.emplace(config.vo.scale);
+        log::info(kLog, "metric scale from the camera height (" + std::to_string(config.vo.scale.camera_height_m) +
+                            " m)" + (wheels ? " and wheel odometry from " + wheels->name() : " alone: no wheel odometry"));
+    }
     VoLoop loop(**reader, pipeline, std::move(*budget), config.lcm.status_hz,
-                VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock);
+                VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock,
+                VoLoopScale{scale ? &*scale : nullptr, wheels.get()});
     log::info(kLog, log::str(source_name, " at ", command_line.pace == Pace::realtime ? "realtime" : "fast",
                              " pace through the frame ring ", ring_options.name, "; budget ",
                              loop.budget().budget_ms(), " ms per frame"));
@@ -148,6 +161,7 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
     progress.finish();
     summary.set_source(capture.source().name(), capture.source().counters());
     summary.set_loop(loop.budget().counters(), loop.budget().budget_ms());
+    if (scale) summary.set_scale(scale->last(), wheels ? wheels->name() : std::string());
     return handoff.state().end;
 }
 

@@ -1,5 +1,6 @@
 #include "daemon/vo_loop.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace kuupvo::daemon {
@@ -11,13 +12,14 @@ std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz); 
 }  // namespace
 
 VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget budget, double status_hz,
-               VoLoopSinks sinks, Clock clock)
+               VoLoopSinks sinks, Clock clock, VoLoopScale scale)
     : ring_(ring),
       pipeline_(pipeline),
       budget_(std::move(budget)),
       status_period_ns_(period_ns(status_hz)),
       sinks_(sinks),
       clock_(std::move(clock)),
+      scale_(scale),
       started_(clock_()),
       period_(started_) {
     // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
@@ -44,11 +46,13 @@ void VoLoop::process(std::uint64_t ring_index) {
         reset_for_reconnect_at_ = capture_.reconnected_at;
     }
 
+    if (scale_.estimator && scale_.wheels) scale_.wheels->feed_until(frame_.capture_time, *scale_.estimator);
     const Timestamp started = clock_();
-    const vo::Odometry& odometry = pipeline_.process(frame_);
+    const vo::Odometry& vo_odometry = pipeline_.process(frame_);
     const Timestamp finished = clock_();
     budget_.finish(started, finished);
     set_pipeline_load();
+    const vo::Odometry& odometry = scale_.estimator ? apply_scale(vo_odometry) : vo_odometry;
 
     if (odometry.state != vo::TrackingState::tracking && !pipeline_.last_error().empty()) {
         // Why frames are not tracked (a wrong calibration, too little texture) must show, but not once a frame.
@@ -71,7 +75,8 @@ void VoLoop::process(std::uint64_t ring_index) {
 
     if (sinks_.lcm) {
         const Timestamp now = clock_();
-        if (auto sent = sinks_.lcm->publish_pose(pose_report(odometry, now)); !sent) {
+        const bool metric = scale_.estimator && scale_.estimator->last().scale_is_metric;
+        if (auto sent = sinks_.lcm->publish_pose(pose_report(odometry, now, metric)); !sent) {
             ++publish_failures_;
             publish_warnings_.warn(now.seconds(), kLog, sent.message());
         }
@@ -80,6 +85,46 @@ void VoLoop::process(std::uint64_t ring_index) {
         log::info(kLog, "first frame processed: ready");
         sinks_.notifier.ready();
     }
+}
+
+const vo::Odometry& VoLoop::apply_scale(const vo::Odometry& odometry) {
+    const vo::MetricOdometry& metric = scale_.estimator->update(odometry);
+    metric_odometry_ = odometry;
+    metric_odometry_.T_w_c = metric.T_w_c;
+
+    const vo::SlipEstimate& slip = metric.slip;
+    if (slip.slipping) {
+        if (!slip_started_) {
+            slip_started_ = odometry.capture_time;
+            log::info(kLog, log::str("wheel slip from ", odometry.capture_time.seconds(), " s: slip ratio ", slip.ratio,
+                                     " (wheels ", slip.wheel_distance_m, " m, vision ", slip.visual_distance_m, " m)"));
+        }
+        last_slip_frame_ = odometry.capture_time;
+    } else if (slip_started_) {
+        log::info(kLog, log::str("wheel slip ended at ", last_slip_frame_.seconds(), " s"));
+        sinks_.summary.add_slip_episode(*slip_started_, last_slip_frame_);
+        slip_started_.reset();
+    }
+    if (sinks_.lcm && scale_.wheels && scale_.estimator->has_wheel_data()) {
+        ipc::SlipReport report;
+        report.capture_time = odometry.capture_time;
+        report.publish_time = clock_();
+        report.frame_sequence = static_cast<std::int64_t>(odometry.sequence);
+        report.known = slip.known;
+        report.slip_ratio = static_cast<float>(slip.ratio);
+        report.slipping = slip.slipping;
+        report.wheel_distance_m = static_cast<float>(slip.wheel_distance_m);
+        report.visual_distance_m = static_cast<float>(slip.visual_distance_m);
+        report.window_s = static_cast<float>(scale_.estimator->config().slip.window_s);
+        report.scale_is_metric = metric.scale_is_metric;
+        report.metres_per_vo_unit = metric.metres_per_unit;
+        report.scale_relative_sigma = static_cast<float>(std::min(metric.relative_sigma, 1e30));
+        if (auto sent = sinks_.lcm->publish_slip(report); !sent) {
+            ++publish_failures_;
+            publish_warnings_.warn(report.publish_time.seconds(), kLog, sent.message());
+        }
+    }
+    return metric_odometry_;
 }
 
 void VoLoop::set_pipeline_load() {
@@ -143,6 +188,10 @@ Status VoLoop::apply(const LoopConfig& loop, double status_hz) {
 }
 
 void VoLoop::finish(Timestamp now) {
+    if (slip_started_) {
+        sinks_.summary.add_slip_episode(*slip_started_, last_slip_frame_);
+        slip_started_.reset();
+    }
     publish_status(now, ipc::DaemonState::stopping);
     sinks_.notifier.stopping();
 }

@@ -21,6 +21,7 @@
 #include "daemon/process_stats.hpp"
 #include "daemon/run_summary.hpp"
 #include "daemon/trajectory_recorder.hpp"
+#include "daemon/wheel_feed.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "ipc/frame_ring/frame_ring.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
@@ -36,13 +37,20 @@ struct VoLoopSinks {
     RunSummary& summary;
 };
 
+/// The metric scale beside the pipeline (vo.scale.enabled): the estimator and, when there is one, the feed of
+/// wheel readings; both must outlive the loop. Without an estimator the poses stay in VO units.
+struct VoLoopScale {
+    vo::ScaleEstimator* estimator = nullptr;
+    WheelFeed* wheels = nullptr;
+};
+
 class VoLoop {
 public:
     using Clock = std::function<Timestamp()>;
 
     /// `ring` is read from its first frame on (ring index 0); `status_hz` is lcm.status_hz.
     VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget budget, double status_hz, VoLoopSinks sinks,
-           Clock clock);
+           Clock clock, VoLoopScale scale = {});
 
     /// What the capture thread last said: the camera link for the state, a reconnection to reset tracking at.
     void update_capture(const CaptureState& capture);
@@ -59,7 +67,7 @@ public:
     /// loop block cannot be used.
     Status apply(const LoopConfig& loop, double status_hz);
 
-    /// The last status report (state stopping) and STOPPING=1.
+    /// The last status report (state stopping) and STOPPING=1; a slip episode still on ends here.
     void finish(Timestamp now);
 
     /// Totals since start, one line, for SIGUSR1.
@@ -73,6 +81,8 @@ private:
     void process(std::uint64_t ring_index);
     void publish_status(Timestamp now, ipc::DaemonState state);
     void set_pipeline_load();
+    /// The metric pose of this frame, its slip on LCM and the slip episodes in the summary.
+    const vo::Odometry& apply_scale(const vo::Odometry& odometry);
 
     ipc::FrameRingReader& ring_;
     vo::Pipeline& pipeline_;
@@ -80,6 +90,7 @@ private:
     std::int64_t status_period_ns_;
     VoLoopSinks sinks_;
     Clock clock_;
+    VoLoopScale scale_;
 
     Frame frame_;                          ///< reused for every read
     std::uint64_t frames_consumed_ = 0;
@@ -90,6 +101,9 @@ private:
     int last_inliers_ = 0;
     std::string last_keyframe_rule_;
     int applied_load_level_ = 0;
+    vo::Odometry metric_odometry_;                 ///< the pipeline's odometry with the metric pose
+    std::optional<Timestamp> slip_started_;        ///< capture time of the first frame of the slip episode on
+    Timestamp last_slip_frame_;                    ///< capture time of the last frame seen slipping
 
     Timestamp started_;
     StatusPeriod period_;

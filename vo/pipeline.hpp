@@ -11,6 +11,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "common/camera_calibration.hpp"
 #include "common/frame.hpp"
@@ -52,6 +55,9 @@ struct Odometry {
     int matches = 0;                ///< correspondences to the map / keyframe
     int inliers = 0;                ///< of those, inliers of the pose
     double quality = 0;             ///< 0..1: inlier share, scaled down when there are few inliers
+    /// On a keyframe: the map points it observes, in its camera frame [VO units], after the bundle adjustment
+    /// (the camera-height scale fits the ground to them); empty on other frames.
+    std::vector<Eigen::Vector3d> keyframe_points_c;
     StageTimes times;
 };
 

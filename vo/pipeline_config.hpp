@@ -10,6 +10,7 @@
 #include "vo/matching/matching_config.hpp"
 #include "vo/motion/motion_config.hpp"
 #include "vo/preprocess/preprocessor.hpp"
+#include "vo/scale/scale_config.hpp"
 
 namespace kuupvo::vo {
 
@@ -47,6 +48,7 @@ struct PipelineConfig {
     KeyframeConfig keyframe;
     BundleAdjustmentConfig ba;
     TrackingConfig tracking;
+    ScaleConfig scale;  ///< used beside the pipeline, by vo::ScaleEstimator (vo/scale/)
 };
 
 template <class V>
@@ -59,6 +61,7 @@ void describe(V& v, PipelineConfig& c) {
     v.section("keyframe", c.keyframe);
     v.section("ba", c.ba);
     v.section("tracking", c.tracking);
+    v.section("scale", c.scale);
 }
 
 }  // namespace kuupvo::vo

@@ -101,6 +101,30 @@ Status LcmPublisher::publish_pose(const PoseReport& report) {
     return {};
 }
 
+kuupvo::slip_t to_lcm(const SlipReport& report) {
+    kuupvo::slip_t message{};
+    message.capture_time_us = report.capture_time.microseconds();
+    message.publish_time_us = report.publish_time.microseconds();
+    message.frame_sequence = report.frame_sequence;
+    message.known = report.known;
+    message.slip_ratio = report.slip_ratio;
+    message.slipping = report.slipping;
+    message.wheel_distance_m = report.wheel_distance_m;
+    message.visual_distance_m = report.visual_distance_m;
+    message.window_s = report.window_s;
+    message.scale_is_metric = report.scale_is_metric;
+    message.metres_per_vo_unit = report.metres_per_vo_unit;
+    message.scale_relative_sigma = report.scale_relative_sigma;
+    return message;
+}
+
+Status LcmPublisher::publish_slip(const SlipReport& report) {
+    const kuupvo::slip_t message = to_lcm(report);
+    if (lcm_->publish(config_.channels.slip, &message) != 0)
+        return make_error("LCM: publishing on " + config_.channels.slip + " via " + url_ + " failed");
+    return {};
+}
+
 Status LcmPublisher::publish_status(const StatusReport& report) {
     const kuupvo::status_t message = to_lcm(report);
     if (lcm_->publish(config_.channels.status, &message) != 0)

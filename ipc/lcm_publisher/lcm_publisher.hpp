@@ -16,6 +16,7 @@
 
 #include <bot_core/pose_t.hpp>
 #include <kuupvo/pose_t.hpp>
+#include <kuupvo/slip_t.hpp>
 #include <kuupvo/status_t.hpp>
 
 #include "common/config/schema.hpp"
@@ -34,6 +35,8 @@ struct LcmChannelsConfig {
     std::string pose = "VO_POSE";          ///< kuupvo.pose_t, one per processed frame
     std::string status = "VO_STATUS";      ///< kuupvo.status_t, 1-2 Hz
     std::string bot_core_pose = "POSE";    ///< bot_core.pose_t, when lcm.bot_core_pose is on
+    std::string slip = "VO_SLIP";          ///< kuupvo.slip_t, one per processed frame while wheel odometry comes
+    std::string wheel_odometry = "WHEEL_ODOMETRY";  ///< kuupvo.wheel_odometry_t, read (wheel_odometry.source)
 };
 
 struct LcmConfig {
@@ -58,8 +61,15 @@ void describe(V& v, LcmChannelsConfig& c) {
     v.check(detail::valid_channel(c.pose), "pose", detail::kChannelRule);
     v.check(detail::valid_channel(c.status), "status", detail::kChannelRule);
     v.check(detail::valid_channel(c.bot_core_pose), "bot_core_pose", detail::kChannelRule);
-    v.check(c.pose != c.status && c.pose != c.bot_core_pose && c.status != c.bot_core_pose, "pose",
-            "the pose, status and bot_core_pose channels must differ");
+    v.field("slip", c.slip);
+    v.field("wheel_odometry", c.wheel_odometry);
+    v.check(detail::valid_channel(c.slip), "slip", detail::kChannelRule);
+    v.check(detail::valid_channel(c.wheel_odometry), "wheel_odometry", detail::kChannelRule);
+    const std::string* names[] = {&c.pose, &c.status, &c.bot_core_pose, &c.slip, &c.wheel_odometry};
+    bool distinct = true;
+    for (std::size_t i = 0; i < std::size(names); ++i)
+        for (std::size_t j = i + 1; j < std::size(names); ++j) distinct = distinct && *names[i] != *names[j];
+    v.check(distinct, "pose", "the pose, status, bot_core_pose, slip and wheel_odometry channels must differ");
 }
 
 template <class V>
@@ -123,7 +133,24 @@ struct StatusReport {
     std::string message;
 };
 
+/// Wheel slip for one processed frame (kuupvo.slip_t's fields).
+struct SlipReport {
+    Timestamp capture_time;
+    Timestamp publish_time;
+    std::int64_t frame_sequence = 0;
+    bool known = false;
+    float slip_ratio = 0;            ///< 0 .. 1
+    bool slipping = false;
+    float wheel_distance_m = 0;
+    float visual_distance_m = 0;
+    float window_s = 0;
+    bool scale_is_metric = false;
+    double metres_per_vo_unit = 1;
+    float scale_relative_sigma = 0;
+};
+
 kuupvo::pose_t to_lcm(const PoseReport& report);
+kuupvo::slip_t to_lcm(const SlipReport& report);
 /// bot_core.pose_t has no field for the VO's state; velocity, rotation rate and acceleration are not estimated and
 /// stay zero. utime is the capture time.
 bot_core::pose_t to_bot_core(const PoseReport& report);
@@ -137,6 +164,7 @@ public:
     /// Publishes the pose, and its bot_core.pose_t copy when configured.
     Status publish_pose(const PoseReport& report);
     Status publish_status(const StatusReport& report);
+    Status publish_slip(const SlipReport& report);
 
     const std::string& url() const { return url_; }
     /// The LCM instance, for a subscriber in the same process (with memq:// it is the only way to receive).

@@ -19,6 +19,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kSensorNoiseStream = 6;
 constexpr std::uint64_t kWheelStream = 7;
+constexpr std::uint64_t kSlipEpisodeStream = 8;
 constexpr int kEncodingSteps = 4096;
 /// Ground the camera may see beyond the farthest point of the drive, so the rover never looks off the edge close up.
 constexpr double kTerrainMargin_m = 5.0;
@@ -73,6 +74,32 @@ Sequence::Sequence(const SynthParams& params, Drive drive, Terrain terrain, vo::
         const double x = std::min(1.0, static_cast<double>(i) / kEncodingSteps);
         encoding_[static_cast<std::size_t>(i)] = static_cast<float>(255.0 * std::pow(x, 1.0 / params.sensor.gamma));
     }
+    plan_slip_episodes();
+}
+
+void Sequence::plan_slip_episodes() {
+    const WheelOdometryParams& w = params_.wheel_odometry;
+    const double duration = time(params_.frames - 1);
+    const int count = static_cast<int>(std::lround(w.slip_episode_share * duration / w.slip_episode_s));
+    // Drawn start times, kept where the rover drives throughout (checked every 0.05 s) and clear of the others by
+    // one episode length, so that every episode is one that wheels and vision can tell apart.
+    const auto driving = [this](double a, double b) {
+        for (double t = a; t < b; t += 0.05)
+            if (drive_.state(std::min(t + 0.05, b)).distance <= drive_.state(t).distance) return false;
+        return true;
+    };
+    Rng rng(static_cast<std::uint64_t>(params_.seed), kSlipEpisodeStream);
+    const double earliest = 0.1 * duration, latest = duration - w.slip_episode_s;
+    for (int attempt = 0; attempt < 1000 && static_cast<int>(slip_episodes_.size()) < count && latest > earliest;
+         ++attempt) {
+        const double start = rng.uniform(earliest, latest), end = start + w.slip_episode_s;
+        const bool clear = std::none_of(slip_episodes_.begin(), slip_episodes_.end(), [&](const SlipEpisode& e) {
+            return start < e.end_s + w.slip_episode_s && end > e.start_s - w.slip_episode_s;
+        });
+        if (clear && driving(start, end)) slip_episodes_.push_back(SlipEpisode{start, end, w.slip_episode_ratio});
+    }
+    std::sort(slip_episodes_.begin(), slip_episodes_.end(),
+              [](const SlipEpisode& a, const SlipEpisode& b) { return a.start_s < b.start_s; });
 }
 
 cv::Mat Sequence::render(int frame, std::vector<Eigen::Vector3d>* ground_points) {
@@ -130,8 +157,11 @@ std::vector<double> Sequence::wheel_odometry() const {
     double previous_true = drive_.state(0).distance, measured = 0;
     for (int k = 1; k < params_.frames; ++k) {
         const double now_true = drive_.state(time(k)).distance;
-        const double increment = now_true - previous_true;
+        double increment = now_true - previous_true;
         previous_true = now_true;
+        const double t = time(k);
+        for (const SlipEpisode& e : slip_episodes_)
+            if (t > e.start_s && t <= e.end_s) increment /= 1.0 - e.ratio;
         measured += increment * (1.0 + params_.wheel_odometry.scale_bias + params_.wheel_odometry.slip_sigma * rng.normal());
         distance[static_cast<std::size_t>(k)] = measured;
     }
@@ -171,7 +201,8 @@ Status write_sequence(Sequence& sequence, const std::string& folder, const Progr
 
     kuupvo::Trajectory ground_truth;  // T_w_c at each frame
     std::string wheel = "# timestamp [s], distance [m]: the rover centre's path length from the wheel encoders "
-                        "(mean of left and right, so in-place turns add nothing), with slip noise and scale bias\n";
+                        "(mean of left and right, so in-place turns add nothing), with slip noise, scale bias and the slip episodes "
+                        "of slip_episodes.txt\n";
     const std::vector<double> encoder = sequence.wheel_odometry();
     for (int k = 0; k < sequence.frames(); ++k) {
         const Timestamp stamp = Timestamp::from_seconds(sequence.time(k));
@@ -183,6 +214,11 @@ Status write_sequence(Sequence& sequence, const std::string& folder, const Progr
         return ok;
     if (auto ok = write_tum((root / "groundtruth.txt").string(), ground_truth); !ok) return ok;
     if (auto ok = write_text(root / "wheel_odometry.txt", wheel); !ok) return ok;
+    std::string slips = "# start [s], end [s], slip ratio: the true wheel-slip episodes, in which the rover moved "
+                        "(1 - ratio) times as far as the wheels report\n";
+    for (const Sequence::SlipEpisode& e : sequence.slip_episodes())
+        slips += format("%.3f", e.start_s) + " " + format("%.3f", e.end_s) + " " + format("%.3f", e.ratio) + "\n";
+    if (auto ok = write_text(root / "slip_episodes.txt", slips); !ok) return ok;
 
     for (int k = 0; k < sequence.frames(); ++k) {
         char name[32];

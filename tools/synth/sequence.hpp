@@ -7,6 +7,7 @@
 //   groundtruth.txt      TUM: t tx ty tz qx qy qz qw of T_w_c
 //   camera.json          {"camera": {...}}, the calibration the images were rendered with
 //   wheel_odometry.txt   per frame: timestamp and encoder distance (columns in its header line)
+//   slip_episodes.txt    the true wheel-slip episodes: start and end [s] and slip ratio per line
 //   params.json          these parameters, to render the same sequence again
 #include <cstdint>
 #include <functional>
@@ -44,12 +45,21 @@ public:
     const vo::CameraModel& camera() const { return camera_; }
     const SynthParams& params() const { return params_; }
     const Terrain& terrain() const { return terrain_; }
-    /// Encoder distance [m] at each frame: the true path length with a scale bias and per-frame slip noise.
+    /// Encoder distance [m] at each frame: the true path length with a scale bias, per-frame slip noise and,
+    /// within the slip episodes, the wheels turning farther than the rover moves.
     std::vector<double> wheel_odometry() const;
+    struct SlipEpisode {
+        double start_s, end_s;
+        double ratio;  ///< the rover moves (1 - ratio) times as far as the wheels report
+    };
+    /// The slip episodes, in time order: while the rover drives (never in an in-place turn), not in the first
+    /// tenth of the drive (the VO initialises there), at least one episode length apart.
+    const std::vector<SlipEpisode>& slip_episodes() const { return slip_episodes_; }
 
 private:
     Sequence(const SynthParams& params, Drive drive, Terrain terrain, vo::CameraModel camera);
     cv::Mat to_grey(const cv::Mat& radiance, int frame) const;
+    void plan_slip_episodes();
 
     SynthParams params_;
     Drive drive_;
@@ -58,6 +68,7 @@ private:
     vo::CameraModel camera_;
     Renderer renderer_;
     std::vector<float> encoding_;  ///< radiance -> grey level lookup, gamma included
+    std::vector<SlipEpisode> slip_episodes_;
 };
 
 /// Called after each frame written: (frames done, frames in all).

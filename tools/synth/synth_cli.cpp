@@ -70,7 +70,7 @@ std::string usage() {
         "       kuupvo-synth [options] --bench\n"
         "\n"
         "  --out DIR          write image_0/%06d.png, times.txt, poses.txt, groundtruth.txt, camera.json,\n"
-        "                     wheel_odometry.txt and params.json into DIR\n"
+        "                     wheel_odometry.txt, slip_episodes.txt and params.json into DIR\n"
         "  --params FILE      start from a params.json (e.g. one written before; options below override it)\n"
         "  --set KEY=VALUE    set any parameter by its path, e.g. --set camera.pitch_down_deg=12\n";
     for (const Shorthand& s : kShorthands) {

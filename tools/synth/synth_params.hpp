@@ -141,12 +141,19 @@ void describe(V& v, SensorParams& c) {
 struct WheelOdometryParams {
     double slip_sigma = 0.03;   ///< relative noise of each frame's distance increment, [0, 1]
     double scale_bias = 0.02;   ///< systematic relative error of the encoders (wheel radius), [-0.5, 0.5]
+    double slip_episode_share = 0.1;  ///< share of the drive's time spent in slip episodes, [0, 0.5]
+    double slip_episode_s = 2.0;      ///< length of one slip episode [s], [0.1, 1000]
+    double slip_episode_ratio = 0.5;  ///< in an episode the rover moves this much less than its wheels turn:
+                                      ///< they report 1 / (1 - ratio) times the true distance, [0, 0.95]
 };
 
 template <class V>
 void describe(V& v, WheelOdometryParams& c) {
     v.field("slip_sigma", c.slip_sigma, config::Range<double>{0, 1});
     v.field("scale_bias", c.scale_bias, config::Range<double>{-0.5, 0.5});
+    v.field("slip_episode_share", c.slip_episode_share, config::Range<double>{0, 0.5});
+    v.field("slip_episode_s", c.slip_episode_s, config::Range<double>{0.1, 1000});
+    v.field("slip_episode_ratio", c.slip_episode_ratio, config::Range<double>{0, 0.95});
 }
 
 struct SynthParams {

@@ -47,6 +47,18 @@ MapPoint* Map::point(PointId id) {
 
 const MapPoint* Map::point(PointId id) const { return const_cast<Map*>(this)->point(id); }
 
+void Map::points_in_camera(KeyframeId id, std::vector<Eigen::Vector3d>& out) const {
+    out.clear();
+    const Keyframe* kf = keyframe(id);
+    if (kf == nullptr) return;
+    const Pose T_c_w = kf->T_w_c.inverse();
+    for (const auto& [point_id, point] : points_) {
+        const bool seen = std::any_of(point.observations.begin(), point.observations.end(),
+                                      [id](const Observation& o) { return o.keyframe == id; });
+        if (seen) out.push_back(T_c_w * point.p_w);
+    }
+}
+
 void Map::drop_oldest_keyframe() {
     const KeyframeId gone = keyframes_.front().id;
     keyframes_.pop_front();

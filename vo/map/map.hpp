@@ -57,6 +57,8 @@ public:
     MapPoint* point(PointId id);
     const MapPoint* point(PointId id) const;
     int window_keyframes() const { return window_keyframes_; }
+    /// The points keyframe `id` observes, in its camera frame, into `out` (cleared first; empty for an unknown id).
+    void points_in_camera(KeyframeId id, std::vector<Eigen::Vector3d>& out) const;
 
 private:
     void drop_oldest_keyframe();

@@ -1,0 +1,81 @@
+#pragma once
+// Where kuupvod's wheel odometry comes from (the wheel_odometry block): the dataset's wheel_odometry.txt in replay
+// (capture/replay/wheel_odometry_file.hpp), or kuupvo.wheel_odometry_t on LCM. Before each frame the VO loop hands
+// the scale estimator every reading up to that frame's time.
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/config/schema.hpp"
+#include "common/result.hpp"
+#include "common/wheel_odometry.hpp"
+#include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
+#include "vo/scale/scale_estimator.hpp"
+
+namespace kuupvo::daemon {
+
+enum class WheelOdometrySource { automatic, dataset, lcm, none };
+
+inline constexpr std::array<config::Name<WheelOdometrySource>, 4> kWheelOdometrySourceNames{{
+    {"auto", WheelOdometrySource::automatic},
+    {"dataset", WheelOdometrySource::dataset},
+    {"lcm", WheelOdometrySource::lcm},
+    {"none", WheelOdometrySource::none},
+}};
+
+struct WheelOdometryConfig {
+    /// auto: in replay the dataset's wheel_odometry.txt when it has one (else none), live kuupvo.wheel_odometry_t
+    /// on LCM; dataset: the file, an error when it is missing; lcm: the LCM channel (needs lcm.enabled); none: the
+    /// scale comes from the camera height alone
+    WheelOdometrySource source = WheelOdometrySource::automatic;
+};
+
+template <class V>
+void describe(V& v, WheelOdometryConfig& c) {
+    v.choice("source", c.source, kWheelOdometrySourceNames);
+}
+
+class WheelFeed {
+public:
+    /// The feed `config` asks for; nullptr for none. `replay_path` is empty live; `lcm` is nullptr when LCM is
+    /// off. Fails when the source asked for cannot be had (no file, a file that does not parse, LCM off).
+    static Result<std::unique_ptr<WheelFeed>> open(const WheelOdometryConfig& config, const std::string& replay_path,
+                                                   ipc::LcmPublisher* lcm, const std::string& channel);
+    virtual ~WheelFeed() = default;
+
+    /// Hands `estimator` the readings up to `frame_time` not handed yet.
+    virtual void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) = 0;
+    /// For the log: where the readings come from.
+    virtual std::string name() const = 0;
+};
+
+/// Readings known in advance, as a replayed dataset has them.
+class RecordedWheelFeed final : public WheelFeed {
+public:
+    RecordedWheelFeed(std::string name, std::vector<WheelOdometrySample> samples)
+        : name_(std::move(name)), samples_(std::move(samples)) {}
+    void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) override;
+    std::string name() const override { return name_; }
+
+private:
+    std::string name_;
+    std::vector<WheelOdometrySample> samples_;
+    std::size_t next_ = 0;
+};
+
+/// Readings as they arrive on LCM.
+class LcmWheelFeed final : public WheelFeed {
+public:
+    LcmWheelFeed(lcm::LCM& lcm, const std::string& channel) : channel_(channel), subscriber_(lcm, channel) {}
+    void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) override;
+    std::string name() const override { return "LCM channel " + channel_; }
+
+private:
+    std::string channel_;
+    ipc::WheelOdometrySubscriber subscriber_;
+};
+
+}  // namespace kuupvo::daemon

@@ -1,0 +1,57 @@
+#include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
+
+#include <cmath>
+
+namespace kuupvo::ipc {
+
+std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometry_t& message,
+                                                     const std::optional<WheelOdometrySample>& previous) {
+    if (message.quality == kuupvo::wheel_odometry_t::QUALITY_INVALID) return std::nullopt;
+    const Timestamp time = Timestamp::from_ns(message.utime * 1000);
+    if (message.distance_valid && std::isfinite(message.distance_m)) return WheelOdometrySample{time, message.distance_m};
+    if (!message.velocity_valid || !std::isfinite(message.forward_velocity_mps)) return std::nullopt;
+    if (!previous) return WheelOdometrySample{time, 0.0};
+    const double dt = seconds_between(time, previous->time);
+    if (dt <= 0) return std::nullopt;
+    // Path length, so reversing counts as travel too.
+    return WheelOdometrySample{time, previous->distance_m + std::abs(message.forward_velocity_mps) * dt};
+}
+
+WheelOdometrySubscriber::WheelOdometrySubscriber(lcm::LCM& lcm, const std::string& channel) : lcm_(lcm) {
+    subscription_ =
+        lcm_subscribe(lcm_.getUnderlyingLCM(), channel.c_str(), &WheelOdometrySubscriber::on_message, this);
+}
+
+WheelOdometrySubscriber::~WheelOdometrySubscriber() {
+    if (subscription_) lcm_unsubscribe(lcm_.getUnderlyingLCM(), subscription_);
+}
+
+void WheelOdometrySubscriber::poll() {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+}
+
+std::vector<WheelOdometrySample> WheelOdometrySubscriber::take() {
+    std::vector<WheelOdometrySample> taken;
+    taken.swap(pending_);
+    return taken;
+}
+
+void WheelOdometrySubscriber::on_message(const lcm_recv_buf_t* buffer, const char*, void* self) {
+    auto& subscriber = *static_cast<WheelOdometrySubscriber*>(self);
+    ++subscriber.received_;
+    kuupvo::wheel_odometry_t message{};
+    if (message.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0) {
+        ++subscriber.unusable_;
+        return;
+    }
+    const auto sample = wheel_sample_from(message, subscriber.last_);
+    if (!sample) {
+        ++subscriber.unusable_;
+        return;
+    }
+    subscriber.last_ = sample;
+    subscriber.pending_.push_back(*sample);
+}
+
+}  // namespace kuupvo::ipc

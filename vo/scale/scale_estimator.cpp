@@ -1,0 +1,160 @@
+#include "vo/scale/scale_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vo/motion/bearing_geometry.hpp"
+
+namespace kuupvo::vo {
+
+namespace {
+/// Keyframes kept for wheel pairs: far more than any pair spans at min_distance_m.
+constexpr std::size_t kMaxKeyframeRecords = 200;
+
+template <class T>
+void keep_newest(std::deque<T>& values, std::size_t count) {
+    while (values.size() > count) values.pop_front();
+}
+}  // namespace
+
+std::string_view scale_source_name(ScaleSource source) {
+    switch (source) {
+        case ScaleSource::none: return "none";
+        case ScaleSource::camera_height: return "camera_height";
+        case ScaleSource::wheels: return "wheels";
+        case ScaleSource::fused: return "fused";
+    }
+    return "unknown";
+}
+
+ScaleEstimator::ScaleEstimator(const ScaleConfig& config)
+    : config_(config),
+      ground_(config.height, config.camera_pitch_down_deg),
+      wheels_(config.wheels.max_extrapolation_s),
+      slip_(config.slip) {}
+
+bool ScaleEstimator::add_wheel(const WheelOdometrySample& sample) { return wheels_.add(sample); }
+
+void ScaleEstimator::start_over() {
+    // A firewall reset starts a new map whose unit is only roughly the old one (the VO takes it from the recent
+    // speed): its measurements start afresh, and the last scale holds meanwhile with a doubled uncertainty.
+    height_scales_.clear();
+    wheel_scales_.clear();
+    keyframes_.clear();
+    slip_.restart();
+    slip_since_keyframe_ = false;
+    relative_sigma_ *= 2;
+}
+
+void ScaleEstimator::measure_wheels(const KeyframeRecord& newest) {
+    if (!newest.wheel_m) return;
+    // The newest earlier keyframe at least min_distance_m back by the wheels, unless the rover turned or slipped
+    // on the way there.
+    bool slipped = newest.slip_since_previous;
+    const double max_rotation = deg_to_rad(config_.wheels.max_rotation_deg);
+    for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {
+        if (!it->wheel_m) return;
+        if ((it->T_w_c.inverse() * newest.T_w_c).rotation_angle() > max_rotation) return;
+        const double wheel_m = *newest.wheel_m - *it->wheel_m;
+        if (wheel_m >= config_.wheels.min_distance_m) {
+            const double vo_distance = (newest.T_w_c.translation() - it->T_w_c.translation()).norm();
+            if (!slipped && vo_distance > 0) wheel_scales_.push_back(wheel_m / vo_distance);
+            return;
+        }
+        slipped = slipped || it->slip_since_previous;
+    }
+}
+
+void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
+    KeyframeRecord record{odometry.capture_time, odometry.T_w_c, wheels_.distance_at(odometry.capture_time),
+                          slip_since_keyframe_};
+    slip_since_keyframe_ = false;
+    if (config_.height.enabled) {
+        if (const auto plane = ground_.fit(odometry.keyframe_points_c))
+            height_scales_.push_back(config_.camera_height_m / plane->height);
+    }
+    if (config_.wheels.enabled) measure_wheels(record);
+    keyframes_.push_back(record);
+    keep_newest(keyframes_, kMaxKeyframeRecords);
+    const auto window = static_cast<std::size_t>(config_.fusion.window_keyframes);
+    keep_newest(height_scales_, window);
+    keep_newest(wheel_scales_, window);
+    fuse();
+}
+
+void ScaleEstimator::fuse() {
+    const ScaleFusionConfig& f = config_.fusion;
+    const RobustEstimate height = robust_estimate({height_scales_.begin(), height_scales_.end()}, f.outlier_mads,
+                                                  config_.height.uncertainty);
+    const RobustEstimate wheels = robust_estimate({wheel_scales_.begin(), wheel_scales_.end()}, f.outlier_mads,
+                                                  config_.wheels.uncertainty);
+    out_.height_measurements = height.inliers;
+    out_.wheel_measurements = wheels.inliers;
+    const bool height_counts = height.inliers >= f.min_measurements;
+    const bool wheels_count = wheels.inliers >= f.min_measurements;
+    if (height_counts && wheels_count) {
+        const double wh = 1 / (height.relative_sigma * height.relative_sigma);
+        const double ww = 1 / (wheels.relative_sigma * wheels.relative_sigma);
+        scale_ = (wh * height.value + ww * wheels.value) / (wh + ww);
+        relative_sigma_ = 1 / std::sqrt(wh + ww);
+        out_.source = ScaleSource::fused;
+    } else if (wheels_count || height_counts) {
+        const RobustEstimate& only = wheels_count ? wheels : height;
+        scale_ = only.value;
+        relative_sigma_ = only.relative_sigma;
+        out_.source = wheels_count ? ScaleSource::wheels : ScaleSource::camera_height;
+    } else if (wheels.inliers > 0 || height.inliers > 0) {
+        // Too few measurements to trust: the best guess so far, never called metric.
+        const RobustEstimate& some = wheels.inliers > 0 ? wheels : height;
+        scale_ = some.value;
+        relative_sigma_ = std::numeric_limits<double>::infinity();
+        out_.source = wheels.inliers > 0 ? ScaleSource::wheels : ScaleSource::camera_height;
+    }
+    // No measurement in the window: the last scale holds.
+}
+
+void ScaleEstimator::integrate(const Odometry& odometry) {
+    out_.has_pose = odometry.has_pose;
+    if (!odometry.has_pose) return;  // the last metric pose stays, as the VO's does
+    const Eigen::Vector3d& position = odometry.T_w_c.translation();
+    const Eigen::Vector3d motion = last_vo_position_ ? Eigen::Vector3d(position - *last_vo_position_) : position;
+    last_vo_position_ = position;
+    if (scale_) {
+        metric_position_ += *scale_ * (pending_vo_motion_ + motion);
+        pending_vo_motion_.setZero();
+    } else {
+        pending_vo_motion_ += motion;
+    }
+    out_.T_w_c = Pose(odometry.T_w_c.rotation(), metric_position_ + pending_vo_motion_);
+}
+
+const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {
+    if (reset_counter_ && *reset_counter_ != odometry.reset_counter) start_over();
+    reset_counter_ = odometry.reset_counter;
+    const bool tracked = odometry.has_pose && odometry.state == TrackingState::tracking;
+    if (config_.enabled) {
+        if (tracked && odometry.keyframe) {
+            measure_at_keyframe(odometry);
+        } else if (odometry.has_pose && keyframes_.empty()) {
+            // The first pose is the origin the map initialises from: the first wheel pair starts there.
+            keyframes_.push_back(KeyframeRecord{odometry.capture_time, odometry.T_w_c,
+                                                wheels_.distance_at(odometry.capture_time), false});
+        }
+    }
+    integrate(odometry);
+    out_.metres_per_unit = scale_.value_or(1.0);
+    out_.relative_sigma = relative_sigma_;
+    out_.scale_is_metric = config_.enabled && scale_ && relative_sigma_ <= config_.fusion.metric_below;
+
+    if (config_.enabled && config_.slip.enabled && tracked && !wheels_.empty()) {
+        const SlipEstimate& slip = slip_.update(odometry.capture_time, out_.T_w_c.translation(), wheels_);
+        if (slip.slipping || (slip.known && slip.ratio > config_.slip.clear_ratio)) slip_since_keyframe_ = true;
+    }
+    out_.slip = slip_.estimate();
+    Timestamp oldest = slip_.oldest_needed(odometry.capture_time);
+    if (!keyframes_.empty()) oldest = std::min(oldest, keyframes_.front().time);
+    wheels_.forget_before(oldest);
+    return out_;
+}
+
+}  // namespace kuupvo::vo

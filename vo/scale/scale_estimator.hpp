@@ -1,0 +1,99 @@
+#pragma once
+// Metric scale for the monocular VO (vo.scale), fused from two sources over a sliding window of keyframes:
+//   camera height  at every keyframe, the ground plane under the camera (ground_plane.hpp) against the known
+//                  mounting height: needs no other sensor;
+//   wheels         at every keyframe, the wheel distance since an earlier keyframe against the VO's distance,
+//                  leaving out pairs that turned (the camera swings around the turning centre) or slipped.
+// Each source's window gives a robust mean and its uncertainty; the two are fused by inverse variance. Between
+// keyframes (and through in-place turns, which make none) the last scale holds. Once the fused uncertainty is
+// small enough, scale_is_metric turns on.
+//
+// The metric trajectory integrates the VO's motion frame by frame at the scale of the moment, so a VO scale that
+// drifts slowly is followed without rewriting the past. Slip (slip_detector.hpp) compares that metric motion with
+// the wheels.
+//
+// Pure (DESIGN.md): the daemon feeds it wheel readings and the pipeline's odometry, one thread, no clock.
+//
+//     vo::ScaleEstimator scale(config.vo.scale);
+//     scale.add_wheel(sample);                        // whenever a reading arrives, before the frame it covers
+//     const vo::MetricOdometry& m = scale.update(pipeline.process(frame));
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "common/pose.hpp"
+#include "common/wheel_odometry.hpp"
+#include "vo/pipeline.hpp"
+#include "vo/scale/ground_plane.hpp"
+#include "vo/scale/robust_estimate.hpp"
+#include "vo/scale/scale_config.hpp"
+#include "vo/scale/slip_detector.hpp"
+#include "vo/scale/wheel_distance.hpp"
+
+namespace kuupvo::vo {
+
+enum class ScaleSource { none, camera_height, wheels, fused };
+
+std::string_view scale_source_name(ScaleSource source);
+
+struct MetricOdometry {
+    bool has_pose = false;           ///< as the VO's odometry
+    Pose T_w_c;                      ///< camera -> world, world as the VO's; metres once scale_is_metric
+    double metres_per_unit = 1;      ///< the scale applied to the newest motion [m per VO unit]; 1 before any
+    double relative_sigma = std::numeric_limits<double>::infinity();  ///< its 1-sigma uncertainty, relative
+    bool scale_is_metric = false;    ///< relative_sigma is below vo.scale.fusion.metric_below
+    ScaleSource source = ScaleSource::none;
+    int height_measurements = 0;     ///< inliers of the camera-height window
+    int wheel_measurements = 0;      ///< inliers of the wheel window
+    SlipEstimate slip;
+};
+
+class ScaleEstimator {
+public:
+    explicit ScaleEstimator(const ScaleConfig& config);
+
+    /// A wheel reading; false (left out, counted) when it is older than the last or not finite.
+    bool add_wheel(const WheelOdometrySample& sample);
+    /// The metric version of the VO's output for one frame. Call it for every processed frame, in order.
+    const MetricOdometry& update(const Odometry& odometry);
+
+    const MetricOdometry& last() const { return out_; }
+    const ScaleConfig& config() const { return config_; }
+    std::uint64_t rejected_wheel_samples() const { return wheels_.rejected(); }
+    bool has_wheel_data() const { return !wheels_.empty(); }
+
+private:
+    struct KeyframeRecord {
+        Timestamp time;
+        Pose T_w_c;                        // VO units
+        std::optional<double> wheel_m;     // wheel distance then
+        bool slip_since_previous = false;  // a slip episode was on between the previous keyframe and this one
+    };
+    void start_over();
+    void measure_at_keyframe(const Odometry& odometry);
+    void measure_wheels(const KeyframeRecord& newest);
+    void fuse();
+    void integrate(const Odometry& odometry);
+
+    ScaleConfig config_;
+    GroundPlaneFitter ground_;
+    WheelDistanceHistory wheels_;
+    SlipDetector slip_;
+
+    std::deque<double> height_scales_;   // m per VO unit, one per keyframe with a ground plane
+    std::deque<double> wheel_scales_;    // m per VO unit, one per usable keyframe pair
+    std::deque<KeyframeRecord> keyframes_;
+    std::optional<std::uint32_t> reset_counter_;
+    bool slip_since_keyframe_ = false;
+
+    std::optional<double> scale_;        // m per VO unit, once any source gave one
+    double relative_sigma_ = std::numeric_limits<double>::infinity();
+    std::optional<Eigen::Vector3d> last_vo_position_;  // of the last frame with a pose
+    Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();  // committed at known scales
+    Eigen::Vector3d pending_vo_motion_ = Eigen::Vector3d::Zero();  // VO motion before any scale was known
+    MetricOdometry out_;
+};
+
+}  // namespace kuupvo::vo
