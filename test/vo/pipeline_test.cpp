@@ -14,6 +14,7 @@
 #include "test/support/data.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "vo/pipeline.hpp"
+#include "vo/scale/scale_estimator.hpp"
 
 using namespace kuupvo;
 
@@ -64,12 +65,18 @@ Run run_dataset(const std::string& path, const vo::PipelineConfig& config) {
     return run;
 }
 
+/// kitti-mini-straight through the shipped KITTI configuration, run once for the tests that look at it.
+const Run& kitti_straight_run() {
+    static const Run run = run_dataset(test::data_path("kitti-mini-straight"), kitti_config());
+    return run;
+}
+
 }  // namespace
 
 TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an ATE RMSE (Sim3) of at most 0.10 m" *
           doctest::skip(!test::has_data("kitti-mini-straight"))) {
     const std::string path = test::data_path("kitti-mini-straight");
-    const Run run = run_dataset(path, kitti_config());
+    const Run& run = kitti_straight_run();
     REQUIRE(run.frames == 51);
     CHECK(run.estimate.size() >= 50);
 
@@ -103,6 +110,38 @@ TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an 
                                      << median(matching) << ", motion " << median(motion) << ", total "
                                      << median(total) << "; keyframes " << keyframes);
     CHECK(keyframes >= 2);
+}
+
+TEST_CASE("pipeline: kitti-mini-straight in metres from the camera height alone (1.65 m): scale error at most 5 %" *
+          doctest::skip(!test::has_data("kitti-mini-straight"))) {
+    const std::string path = test::data_path("kitti-mini-straight");
+    const Run& run = kitti_straight_run();
+    auto config = daemon::load_config(test::source_path("config/kitti.json"));
+    REQUIRE_MESSAGE(config.ok(), config.message());
+    REQUIRE(config->vo.scale.camera_height_m == 1.65);
+    vo::ScaleEstimator scale(config->vo.scale);
+    Trajectory metric;
+    for (const vo::Odometry& odometry : run.odometry) {
+        const vo::MetricOdometry& m = scale.update(odometry);
+        if (!m.has_pose) continue;
+        metric.poses.push_back(m.T_w_c);
+        metric.stamps.push_back(odometry.capture_time);
+    }
+    auto reference = read_tum(path + "/groundtruth.tum");
+    REQUIRE_MESSAGE(reference.ok(), reference.message());
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::sim3;  // its scale: how far the metric trajectory is from metres
+    auto sim3 = eval::evaluate(*reference, metric, options);
+    REQUIRE_MESSAGE(sim3.ok(), sim3.message());
+    options.align = eval::AlignMode::se3;
+    auto se3 = eval::evaluate(*reference, metric, options);
+    REQUIRE_MESSAGE(se3.ok(), se3.message());
+    const double scale_error = 1.0 / sim3->alignment.scale - 1.0;
+    MESSAGE("kitti-mini-straight, camera height: " << scale.last().height_measurements << " ground planes, "
+            << scale.last().metres_per_unit << " m per unit, scale error " << 100 * scale_error << " %, ATE (SE3) "
+            << se3->ape_translation_m.rmse << " m on " << se3->ref_path_length_m << " m");
+    CHECK(scale.last().scale_is_metric);
+    CHECK(std::abs(scale_error) <= 0.05);
 }
 
 TEST_CASE("pipeline: the static camera of euroc-v101-micro never initialises and invents no motion" *

@@ -53,7 +53,7 @@ void describe(V& v, WheelScaleConfig& c) {
 
 /// Fusing the measurements of the recent keyframes.
 struct ScaleFusionConfig {
-    int window_keyframes = 30;        ///< keyframes whose measurements are fused, [3, 10000]
+    int window_keyframes = 10;        ///< keyframes whose measurements are fused, [3, 10000]
     double outlier_mads = 3.0;        ///< measurements farther from the window's median than this many median
                                       ///< absolute deviations are rejected, [1, 100]
     int min_measurements = 5;         ///< inliers a source needs in the window before it counts, [1, 10000]

@@ -1,0 +1,178 @@
+// vo::ScaleEstimator on a simulated VO: the true camera poses of a kuupvo-synth square drive (terrain, tilt and
+// in-place turns as rendered), turned into what the feature-track odometry reports (the first camera's frame as
+// the world, a unit that drifts by 30 % over the drive, rotation only during the turns, keyframes while driving
+// with noisy triangulated ground points and boulders among them), and the sequence's own wheel odometry with 5 %
+// noise, a 2 % encoder bias and its slip episodes. Cheap: no image is rendered.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "tools/eval/evaluation.hpp"
+#include "tools/synth/sequence.hpp"
+#include "vo/motion/bearing_geometry.hpp"
+#include "vo/scale/scale_estimator.hpp"
+
+using namespace kuupvo;
+
+namespace {
+
+struct Episode {
+    double start_s, end_s;
+};
+
+struct SimulatedRun {
+    Trajectory reference, estimate;
+    std::vector<Episode> true_slips, detected_slips;
+    vo::MetricOdometry last;
+    bool metric_at_end = false;
+};
+
+synth::SynthParams drive_params(int frames) {
+    synth::SynthParams params;
+    params.frames = frames;
+    params.terrain.size_m = 24;
+    params.trajectory.side_m = 2.0;
+    params.wheel_odometry.slip_sigma = 0.05;
+    params.wheel_odometry.scale_bias = 0.02;
+    params.wheel_odometry.slip_episode_share = 0.1;
+    return params;
+}
+
+/// The run of the estimator over the simulated VO of `params`' drive; `wheels` false: camera height only.
+SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
+    auto sequence = synth::Sequence::create(params);
+    REQUIRE_MESSAGE(sequence.ok(), sequence.message());
+    const synth::Sequence& seq = **sequence;
+    const std::vector<double> wheel_m = seq.wheel_odometry();
+    vo::ScaleConfig config;  // defaults: 0.4 m, 15 degrees down, as kuupvo-synth mounts its camera
+    vo::ScaleEstimator estimator(config);
+    std::mt19937 random(7);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+
+    SimulatedRun run;
+    for (const auto& e : seq.slip_episodes()) run.true_slips.push_back({e.start_s, e.end_s});
+    const Pose T_0w = seq.camera_pose(0).inverse();
+    const double duration = seq.time(seq.frames() - 1);
+    Eigen::Vector3d vo_position = Eigen::Vector3d::Zero();
+    Pose previous_truth = seq.camera_pose(0);
+    Eigen::Vector3d unseen_motion = Eigen::Vector3d::Zero();  // camera motion during a turn, shown after it
+    int frames_since_keyframe = 0;
+    bool in_episode = false;
+    double slip_start = 0, last_slipping = 0;
+    for (int k = 0; k < seq.frames(); ++k) {
+        const double t = seq.time(k);
+        const Timestamp stamp = Timestamp::from_seconds(t);
+        if (wheels) estimator.add_wheel(WheelOdometrySample{stamp, wheel_m[static_cast<std::size_t>(k)]});
+        const Pose truth = T_0w * seq.camera_pose(t);
+        run.reference.poses.push_back(truth);
+        run.reference.stamps.push_back(stamp);
+
+        // Metres per VO unit: 0.1 at the start, drifting to 0.13 by the end.
+        const double metres_per_unit = 0.1 * (1.0 + 0.3 * t / duration);
+        const Pose step = previous_truth.inverse() * truth;
+        const bool turning = k > 0 && wheel_m[static_cast<std::size_t>(k)] == wheel_m[static_cast<std::size_t>(k - 1)]
+                             && step.rotation_angle() > vo::deg_to_rad(0.2);
+        const Eigen::Vector3d motion = truth.translation() - previous_truth.translation();
+        previous_truth = truth;
+        vo::Odometry odometry;
+        odometry.capture_time = stamp;
+        odometry.sequence = static_cast<std::uint64_t>(k);
+        odometry.has_pose = true;
+        odometry.state = k == 0 ? vo::TrackingState::initialising : vo::TrackingState::tracking;
+        if (turning) {
+            unseen_motion += motion;  // a rotation-only estimate keeps the position
+            odometry.rotation_only = true;
+        } else {
+            const Eigen::Vector3d noise(unit(random), unit(random), unit(random));
+            vo_position += (motion + unseen_motion) / metres_per_unit + 0.02 * noise * motion.norm() / metres_per_unit;
+            unseen_motion.setZero();
+        }
+        odometry.T_w_c = Pose(truth.rotation(), vo_position);
+        ++frames_since_keyframe;
+        if (!turning && k > 0 && frames_since_keyframe >= 5) {
+            frames_since_keyframe = 0;
+            odometry.keyframe = true;
+            // Ground ahead of the camera at 0.7 to 4 m, 1 % depth noise; a fifth of the points on boulders.
+            const Pose T_c_w = seq.camera_pose(t).inverse();
+            const Pose T_w_c = seq.camera_pose(t);
+            const Eigen::Vector3d forward = (T_w_c.rotation() * Eigen::Vector3d::UnitZ()).normalized();
+            const Eigen::Vector2d ahead = Eigen::Vector2d(forward.x(), forward.y()).normalized();
+            const Eigen::Vector2d left(-ahead.y(), ahead.x());
+            for (int i = 0; i < 80; ++i) {
+                const double along = 0.7 + 3.3 * uniform(random), across = -2.0 + 4.0 * uniform(random);
+                const Eigen::Vector2d xy = Eigen::Vector2d(T_w_c.translation().x(), T_w_c.translation().y()) +
+                                           along * ahead + across * left;
+                double z = seq.terrain().height(xy.x(), xy.y());
+                if (uniform(random) < 0.2) z += 0.05 + 0.25 * uniform(random);
+                Eigen::Vector3d p_c = T_c_w * Eigen::Vector3d(xy.x(), xy.y(), z);
+                if (p_c.z() < 0.2) continue;
+                p_c *= 1.0 + 0.01 * unit(random);
+                odometry.keyframe_points_c.push_back(p_c / metres_per_unit);
+            }
+        }
+        const vo::MetricOdometry& metric = estimator.update(odometry);
+        run.estimate.poses.push_back(metric.T_w_c);
+        run.estimate.stamps.push_back(stamp);
+        if (metric.slip.slipping) {
+            if (!in_episode) slip_start = t;
+            in_episode = true;
+            last_slipping = t;
+        } else if (in_episode) {
+            run.detected_slips.push_back({slip_start, last_slipping});
+            in_episode = false;
+        }
+    }
+    run.last = estimator.last();
+    return run;
+}
+
+double ate_share_of_path(const SimulatedRun& run, double* path = nullptr) {
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::se3;
+    auto report = eval::evaluate(run.reference, run.estimate, options);
+    REQUIRE_MESSAGE(report.ok(), report.message());
+    if (path) *path = report->ref_path_length_m;
+    return report->ape_translation_m.rmse / report->ref_path_length_m;
+}
+
+}  // namespace
+
+TEST_CASE("scale estimator: wheels and camera height on a simulated square drive: ATE (SE3) within 2 % of the "
+          "path, every slip episode found within 1 s, scale_is_metric") {
+    const SimulatedRun run = simulate(drive_params(1200), true);
+    double path = 0;
+    const double ate = ate_share_of_path(run, &path);
+    MESSAGE("wheels + height: ATE " << 100 * ate << " % of " << path << " m; scale " << run.last.metres_per_unit
+                                    << " (" << vo::scale_source_name(run.last.source) << ", sigma "
+                                    << 100 * run.last.relative_sigma << " %); " << run.true_slips.size()
+                                    << " slip episodes, " << run.detected_slips.size() << " detected");
+    REQUIRE(path > 6.0);
+    CHECK(ate <= 0.02);
+    CHECK(run.last.scale_is_metric);
+    CHECK(run.last.source == vo::ScaleSource::fused);
+    // The drifting unit ends at 0.13 m.
+    CHECK(run.last.metres_per_unit == doctest::Approx(0.13).epsilon(0.05));
+    REQUIRE(run.true_slips.size() >= 2);
+    CHECK(run.detected_slips.size() == run.true_slips.size());
+    for (const Episode& truth : run.true_slips) {
+        bool found = false;
+        for (const Episode& seen : run.detected_slips)
+            found = found || (std::abs(seen.start_s - truth.start_s) <= 1.0 && std::abs(seen.end_s - truth.end_s) <= 1.0);
+        CHECK_MESSAGE(found, "slip episode " << truth.start_s << " .. " << truth.end_s << " s not detected within 1 s");
+    }
+}
+
+TEST_CASE("scale estimator: the camera height alone on a simulated square drive: ATE (SE3) within 4 % of the "
+          "path, no slip without wheels") {
+    const SimulatedRun run = simulate(drive_params(1200), false);
+    const double ate = ate_share_of_path(run);
+    MESSAGE("height only: ATE " << 100 * ate << " % of the path; scale " << run.last.metres_per_unit << " (sigma "
+                                << 100 * run.last.relative_sigma << " %)");
+    CHECK(ate <= 0.04);
+    CHECK(run.last.source == vo::ScaleSource::camera_height);
+    CHECK(run.last.scale_is_metric);
+    CHECK(run.detected_slips.empty());
+}
