@@ -112,6 +112,10 @@ TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an 
     CHECK(keyframes >= 2);
 }
 
+// KITTI's road is seen only 2 to 10 degrees below the level camera, 9 m away and more, so few and noisy ground points
+// make each keyframe's plane: config/kitti.json takes them from 3 degrees below the horizon on. The result on these
+// 51 frames depends on that choice (from -1 % to +15 % over nearby settings): a bound on this clip, not a
+// calibration of the method.
 TEST_CASE("pipeline: kitti-mini-straight in metres from the camera height alone (1.65 m): scale error at most 5 %" *
           doctest::skip(!test::has_data("kitti-mini-straight"))) {
     const std::string path = test::data_path("kitti-mini-straight");

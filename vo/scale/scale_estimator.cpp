@@ -38,7 +38,7 @@ bool ScaleEstimator::add_wheel(const WheelOdometrySample& sample) { return wheel
 void ScaleEstimator::start_over() {
     // A firewall reset starts a new map whose unit is only roughly the old one (the VO takes it from the recent
     // speed): its measurements start afresh, and the last scale holds meanwhile with a doubled uncertainty.
-    height_scales_.clear();
+    ground_heights_.clear();
     wheel_scales_.clear();
     keyframes_.clear();
     slip_.restart();
@@ -71,21 +71,22 @@ void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
     slip_since_keyframe_ = false;
     if (config_.height.enabled) {
         if (const auto plane = ground_.fit(odometry.keyframe_points_c))
-            height_scales_.push_back(config_.camera_height_m / plane->height);
+            ground_heights_.push_back(plane->height / config_.camera_height_m);
     }
     if (config_.wheels.enabled) measure_wheels(record);
     keyframes_.push_back(record);
     keep_newest(keyframes_, kMaxKeyframeRecords);
     const auto window = static_cast<std::size_t>(config_.fusion.window_keyframes);
-    keep_newest(height_scales_, window);
+    keep_newest(ground_heights_, window);
     keep_newest(wheel_scales_, window);
     fuse();
 }
 
 void ScaleEstimator::fuse() {
     const ScaleFusionConfig& f = config_.fusion;
-    const RobustEstimate height = robust_estimate({height_scales_.begin(), height_scales_.end()}, f.outlier_mads,
-                                                  config_.height.uncertainty);
+    RobustEstimate height = robust_estimate({ground_heights_.begin(), ground_heights_.end()}, f.outlier_mads,
+                                            config_.height.uncertainty);
+    if (height.inliers > 0) height.value = 1 / height.value;  // VO units per metre -> metres per VO unit
     const RobustEstimate wheels = robust_estimate({wheel_scales_.begin(), wheel_scales_.end()}, f.outlier_mads,
                                                   config_.wheels.uncertainty);
     out_.height_measurements = height.inliers;

@@ -82,7 +82,8 @@ private:
     WheelDistanceHistory wheels_;
     SlipDetector slip_;
 
-    std::deque<double> height_scales_;   // m per VO unit, one per keyframe with a ground plane
+    std::deque<double> ground_heights_;  // camera height [VO units per metre of it], one per keyframe with a ground
+                                         // plane: averaged before it is inverted, as 1/h is biased where h is noisy
     std::deque<double> wheel_scales_;    // m per VO unit, one per usable keyframe pair
     std::deque<KeyframeRecord> keyframes_;
     std::optional<std::uint32_t> reset_counter_;

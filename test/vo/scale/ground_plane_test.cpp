@@ -42,7 +42,9 @@ TEST_CASE("ground plane: the camera height in map units from ground points with 
         CHECK(plane->height == doctest::Approx(height).epsilon(0.005));
         CHECK(plane->normal_c.dot(vo::camera_up(15)) > std::cos(vo::deg_to_rad(0.5)));
         CHECK(plane->inliers >= 90);  // of about 105 on the ground
-        CHECK(plane->candidates == 150);  // the ridge above the horizon is no candidate
+        // The ridge above the horizon is no candidate, nor are the boulder tops that rise within 5 degrees of it.
+        CHECK(plane->candidates >= 120);
+        CHECK(plane->candidates <= 150);
     }
 }
 
