@@ -90,6 +90,7 @@ void CaptureThread::run() {
         }
         if (*next == capture::NextFrame::end_of_stream) break;
         if (*next == capture::NextFrame::no_frame_yet) {
+            ++state_.camera_waits;
             ring_.heartbeat(clock_().ns);
             handoff_.publish(state_);
             continue;
@@ -111,12 +112,13 @@ bool CaptureThread::deliver(const Frame& frame) {
             if (!handoff_.sleep_for(std::min(kHeartbeatInterval, std::chrono::nanoseconds(due.ns - now.ns))))
                 return false;
         }
-    } else {
+    } else if (pace_ == Pace::fast) {
         while (!handoff_.wait_taken(state_.frames_written, kHeartbeatInterval)) {
             if (handoff_.stopped()) return false;
             ring_.heartbeat(clock_().ns);
         }
     }
+    // Pace::live: a camera's frame goes into the ring at once; the VO loop takes the newest and counts the rest.
     if (auto written = ring_.write(frame, clock_().ns); !written) {
         state_.end = make_error(source_->name() + ": " + written.message());
         return false;

@@ -4,7 +4,8 @@
 // The frames themselves travel only through the ring, which other processes read as well.
 //
 // Pace: `realtime` writes each replayed frame when it is due (ReplayPacer), so the VO loop drops what it has no
-// time for; `fast` writes the next frame only once the VO loop has taken the previous one, so none is dropped.
+// time for; `fast` writes the next frame only once the VO loop has taken the previous one, so none is dropped;
+// `live` writes each camera frame as it arrives.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -26,6 +27,9 @@ namespace kuupvo::daemon {
 /// What the capture thread knows besides the frames: its camera link, where it stands, how it ended.
 struct CaptureState {
     std::uint64_t frames_written = 0;     ///< frames written into the ring so far
+    /// Answers of the source without a frame (a live camera missing, reconnecting or between frames): the thread
+    /// is alive while the camera is away, which keeps the systemd watchdog fed.
+    std::uint64_t camera_waits = 0;
     capture::CameraLinkStatus link;       ///< the source's camera link (replay: always streaming)
     /// Ring index of the first frame after the camera came back; the VO loop resets tracking when it reaches it.
     std::optional<std::uint64_t> reconnected_at;

@@ -3,9 +3,12 @@
 namespace kuupvo::daemon {
 
 const char* usage() {
-    return "usage: kuupvod [--config FILE] [--print-config]\n"
+    return "usage: kuupvod [--config FILE] [--print-config] [--lcm-url URL]\n"
            "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime] [--trajectory OUT]\n"
            "               [--trajectory-format tum|kitti] [--lcm-url URL] [--no-progress]\n"
+           "\n"
+           "  Without --replay it runs the camera of the config's capture block (capture.kind v4l2 or libcamera)\n"
+           "  with the camera block's calibration; a missing or lost camera is retried until it comes back.\n"
            "\n"
            "  --config FILE              config file (JSON, see config/README.md); missing keys take their defaults\n"
            "  --print-config             print the effective config after defaults and exit\n"
@@ -26,6 +29,7 @@ const char* usage() {
 
 Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
     CommandLine out;
+    bool pace_given = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& arg = args[i];
         auto value = [&](const char* what) -> Result<std::string> {
@@ -50,6 +54,7 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
         } else if (arg == "--pace") {
             auto v = value("fast or realtime");
             if (!v) return v.error();
+            pace_given = true;
             if (*v == "fast") {
                 out.pace = Pace::fast;
             } else if (*v == "realtime") {
@@ -70,6 +75,10 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
     }
     if (!out.trajectory_file.empty() && out.replay_path.empty())
         return make_error("--trajectory needs --replay (live trajectories go out on LCM)");
+    if (out.replay_path.empty()) {
+        if (pace_given) return make_error("--pace needs --replay (a camera delivers frames at its own pace)");
+        out.pace = Pace::live;
+    }
     return out;
 }
 

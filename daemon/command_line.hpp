@@ -12,6 +12,7 @@ namespace kuupvo::daemon {
 enum class Pace {
     fast,      ///< every frame, as fast as the pipeline goes (offline evaluation)
     realtime,  ///< frames delivered at the dataset's timestamps, so frames are dropped as on the rover
+    live,      ///< a camera: each frame written as it arrives (no --replay; --pace does not apply)
 };
 
 struct CommandLine {
@@ -19,7 +20,7 @@ struct CommandLine {
     bool print_config = false;
     bool help = false;
     std::string replay_path;        ///< a dataset folder or video; empty: live camera
-    Pace pace = Pace::fast;
+    Pace pace = Pace::fast;         ///< Pace::live when there is no replay path
     std::string trajectory_file;    ///< where to write the estimated trajectory; empty: none
     TrajectoryFormat trajectory_format = TrajectoryFormat::tum;
     std::string lcm_url;            ///< overrides lcm.url; empty: the config's

@@ -1,12 +1,13 @@
 // kuupvod: the kuupvo daemon. See README.md and config/README.md; `kuupvod --help` lists the flags. The run itself
-// is daemon/service.cpp; this file checks the command line and the config, opens the source and the pipeline, and
-// writes the results.
+// is daemon/service.cpp; this file checks the command line and the config, opens the source (a replayed dataset, or
+// the camera of the capture block) and the pipeline, and writes the results.
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
+#include "capture/live/open_live_source.hpp"
 #include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
 #include "common/log.hpp"
@@ -23,6 +24,24 @@ namespace {
 int fail(const std::string& message, int code = 1) {
     std::fprintf(stderr, "kuupvod: %s\n", message.c_str());
     return code;
+}
+
+/// The camera of the capture block. It is not opened here: the source opens it in the capture thread and retries
+/// while it is missing, so a camera that is absent at start is reported like a lost one.
+kuupvo::Result<std::unique_ptr<kuupvo::capture::FrameSource>> open_camera(const kuupvo::daemon::KuupvodConfig& config) {
+    using namespace kuupvo;
+    const capture::CaptureConfig& capture = config.capture;
+    if (capture.kind == capture::CaptureKind::replay) {
+        return make_error("capture.kind is replay: give --replay PATH to replay a dataset, or set capture.kind to "
+                          "v4l2 or libcamera to run a camera");
+    }
+    // The calibration belongs to one camera mode (config/README.md: IMX219-160 modes).
+    if (capture.width != config.camera.width || capture.height != config.camera.height) {
+        return make_error(log::str("capture.width x capture.height (", capture.width, "x", capture.height,
+                                   ") differs from camera.width x camera.height (", config.camera.width, "x",
+                                   config.camera.height, "): the calibration must be of the mode the camera runs"));
+    }
+    return capture::open_live_source(capture);
 }
 
 }  // namespace
@@ -44,12 +63,11 @@ int main(int argc, char** argv) {
         std::printf("%s\n", daemon::config_to_json(*config).dump(2).c_str());
         return 0;
     }
-    if (command_line->replay_path.empty())
-        return fail("live capture (V4L2, libcamera) is not wired into kuupvod yet: give --replay PATH", 2);
     // Before any thread starts, so that every thread inherits the mask and the loop alone takes the signals.
     daemon::block_daemon_signals();
 
-    auto source = capture::open_replay(command_line->replay_path, config->replay);
+    auto source = command_line->replay_path.empty() ? open_camera(*config)
+                                                    : capture::open_replay(command_line->replay_path, config->replay);
     if (!source) return fail(source.message());
     CameraCalibration calibration = config->camera;
     if (auto own = (*source)->calibration()) {

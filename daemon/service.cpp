@@ -39,9 +39,10 @@ Status check_ring_unclaimed(const std::string& name, Timestamp now) {
     return {};
 }
 
-/// A slot holds one image of the calibration's size: grey, or BGR when a replay keeps colour.
-std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const KuupvodConfig& config) {
-    const std::uint64_t channels = config.replay.colour_to_grey ? 1 : 3;
+/// A slot holds one image of the calibration's size: grey (a camera is always converted to grey), or BGR when a
+/// replay keeps colour.
+std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const KuupvodConfig& config, Pace pace) {
+    const std::uint64_t channels = pace == Pace::live || config.replay.colour_to_grey ? 1 : 3;
     return static_cast<std::uint64_t>(calibration.width) * static_cast<std::uint64_t>(calibration.height) * channels;
 }
 
@@ -106,7 +107,7 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
     if (auto unclaimed = check_ring_unclaimed(config.frame_ring.name, clock()); !unclaimed) return unclaimed;
     const ipc::FrameRingOptions ring_options{config.frame_ring.name,
                                              static_cast<std::uint32_t>(config.frame_ring.slots),
-                                             slot_payload_bytes(calibration, config)};
+                                             slot_payload_bytes(calibration, config, command_line.pace)};
     auto writer = ipc::FrameRingWriter::create(ring_options, clock().ns);
     if (!writer) return writer.error();
     auto reader = ipc::FrameRingReader::open(ring_options.name);
@@ -114,9 +115,10 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
 
     VoLoop loop(**reader, pipeline, std::move(*budget), config.lcm.status_hz,
                 VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock);
-    log::info(kLog, log::str(source_name, " at ", command_line.pace == Pace::realtime ? "realtime" : "fast",
-                             " pace through the frame ring ", ring_options.name, "; budget ",
-                             loop.budget().budget_ms(), " ms per frame"));
+    static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
+    log::info(kLog, log::str(source_name, " ", kPaceNames[static_cast<int>(command_line.pace)],
+                             " through the frame ring ", ring_options.name, "; budget ", loop.budget().budget_ms(),
+                             " ms per frame"));
 
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line.progress);

@@ -76,10 +76,13 @@ void VoLoop::process(std::uint64_t ring_index) {
             publish_warnings_.warn(now.seconds(), kLog, sent.message());
         }
     }
-    if (budget_.counters().processed == 1) {
-        log::info(kLog, "first frame processed: ready");
-        sinks_.notifier.ready();
-    }
+    if (!ready_sent_) send_ready("first frame processed: ready");
+}
+
+void VoLoop::send_ready(const char* why) {
+    log::info(kLog, why);
+    sinks_.notifier.ready();
+    ready_sent_ = true;
 }
 
 void VoLoop::set_pipeline_load() {
@@ -92,11 +95,13 @@ void VoLoop::set_pipeline_load() {
 }
 
 void VoLoop::tick(Timestamp now) {
+    const bool camera_away = capture_.link.link != capture::CameraLink::streaming && capture_.camera_waits > 0;
+    if (!ready_sent_ && camera_away) send_ready("no camera yet: ready, reporting camera lost until it streams");
     if (!next_status_ || now >= *next_status_) {
         publish_status(now, daemon_state(last_state_, capture_.link.link));
         next_status_ = Timestamp::from_ns(now.ns + status_period_ns_);
     }
-    sinks_.notifier.watchdog(now, static_cast<std::uint64_t>(budget_.counters().processed));
+    sinks_.notifier.watchdog(now, static_cast<std::uint64_t>(budget_.counters().processed) + capture_.camera_waits);
 }
 
 void VoLoop::publish_status(Timestamp now, ipc::DaemonState state) {

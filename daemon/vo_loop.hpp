@@ -52,7 +52,10 @@ public:
     bool process_newest();
 
     /// VO_STATUS and STATUS= when a status period is over (the first call reports at once), WATCHDOG=1 when due and
-    /// frames were processed since the last ping. Call it after every frame and while waiting.
+    /// the loop made progress since the last ping: frames processed, or the capture thread still trying a camera
+    /// that is away. READY=1 also comes once a live camera is known to be missing, as the daemon then runs and
+    /// reports camera_lost instead of a start that systemd would time out and restart. Call it after every frame
+    /// and while waiting.
     void tick(Timestamp now);
 
     /// The live part of a config reload: the loop block and lcm.status_hz. Fails (changing nothing) when the new
@@ -73,6 +76,7 @@ private:
     void process(std::uint64_t ring_index);
     void publish_status(Timestamp now, ipc::DaemonState state);
     void set_pipeline_load();
+    void send_ready(const char* why);
 
     ipc::FrameRingReader& ring_;
     vo::Pipeline& pipeline_;
@@ -90,6 +94,7 @@ private:
     int last_inliers_ = 0;
     std::string last_keyframe_rule_;
     int applied_load_level_ = 0;
+    bool ready_sent_ = false;
 
     Timestamp started_;
     StatusPeriod period_;

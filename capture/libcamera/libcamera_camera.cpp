@@ -225,10 +225,10 @@ Status LibcameraSession::start(const CaptureConfig& config) {
                           ", which is not grey-friendly");
     }
     layout_.format = adjusted->format;
-    if (static_cast<int>(stream_config.size.width) != config.width ||
-        static_cast<int>(stream_config.size.height) != config.height) {
-        log::warn(kLog, log::str(name, ": asked for ", config.width, "x", config.height, ", the camera gives ",
-                                 stream_config.size.width, "x", stream_config.size.height));
+    if (auto size = check_delivered_size(name, config, static_cast<int>(stream_config.size.width),
+                                         static_cast<int>(stream_config.size.height));
+        !size) {
+        return size;
     }
     if (const int rc = camera_->configure(configuration_.get()); rc != 0) {
         return make_error(name + ": configure failed: " + std::strerror(-rc));

@@ -6,6 +6,7 @@
 
 #include "capture/live/pixel_format.hpp"
 #include "common/config/schema.hpp"
+#include "common/result.hpp"
 
 namespace kuupvo::capture {
 
@@ -32,7 +33,7 @@ void describe(V& v, RetryBackoffConfig& c) {
 }
 
 struct CaptureConfig {
-    CaptureKind kind = CaptureKind::replay;
+    CaptureKind kind = CaptureKind::v4l2;  ///< kuupvod without --replay runs this camera
     std::string device = "/dev/video0";  ///< v4l2: the device node; libcamera: the camera id, empty for the first
     int width = 1280;                    ///< requested image width [px], in [16, 8192]
     int height = 720;                    ///< requested image height [px], in [16, 8192]
@@ -63,5 +64,9 @@ void describe(V& v, CaptureConfig& c) {
     v.field("raw_msb_aligned", c.raw_msb_aligned);
     v.section("retry", c.retry);
 }
+
+/// The size the device settled on must be the one asked for: the calibration (the camera block) is of that mode,
+/// and the frame ring's slots are sized from it. Another size is an error naming both and what to change.
+Status check_delivered_size(const std::string& device, const CaptureConfig& config, int width, int height);
 
 }  // namespace kuupvo::capture

@@ -56,12 +56,12 @@ Result<NextFrame> ReconnectingSource::next(Frame& frame) {
             return NextFrame::no_frame_yet;
         }
         session_ = std::move(opened.value());
-        backoff_.succeeded();
-        if (streamed_before_) reconnect_pending_ = true;
-        streamed_before_ = true;
+        session_delivered_ = false;
         last_frame_time_ = now;
-        status_ = CameraLinkStatus{};
-        log::info("capture", name_ + ": streaming");
+        // Still waiting or lost until a frame comes: a device can open and stream nothing (a v4l2loopback node
+        // whose writer has gone).
+        status_.detail = "opened, waiting for its first frame";
+        log::info("capture", name_ + ": opened, waiting for frames");
     }
 
     auto waited = session_->wait_frame(poll_timeout_ms_, frame, counters_);
@@ -80,13 +80,19 @@ Result<NextFrame> ReconnectingSource::next(Frame& frame) {
     frame.sequence = counters_.frames_delivered + counters_.frames_dropped + counters_.images_skipped;
     frame.source = name_;
     ++counters_.frames_delivered;
-    if (reconnect_pending_) {
-        reconnect_pending_ = false;
-        ++counters_.reconnects;
-        log::info("capture", name_ + ": frames are back after a loss");
-        return NextFrame::frame_after_reconnect;
+    if (session_delivered_) return NextFrame::frame;
+    session_delivered_ = true;
+    status_ = CameraLinkStatus{};
+    backoff_.succeeded();
+    const bool reconnected = streamed_before_;
+    streamed_before_ = true;
+    if (!reconnected) {
+        log::info("capture", name_ + ": streaming");
+        return NextFrame::frame;
     }
-    return NextFrame::frame;
+    ++counters_.reconnects;
+    log::info("capture", name_ + ": streaming again after a loss");
+    return NextFrame::frame_after_reconnect;
 }
 
 }  // namespace kuupvo::capture

@@ -2,7 +2,8 @@
 // The part every live camera shares: a session with the open device (V4L2 or libcamera), and around it the
 // recovery that keeps the daemon alive when the camera is missing at start, unplugged, or stops delivering.
 // A failed open or a session error closes the session and retries with backoff; the first frame after a loss is
-// returned as NextFrame::frame_after_reconnect so the pipeline restarts tracking (firewall reset).
+// returned as NextFrame::frame_after_reconnect so the pipeline restarts tracking (firewall reset). The link counts
+// as streaming only once the open session has delivered a frame.
 #include <functional>
 #include <memory>
 #include <string>
@@ -66,8 +67,8 @@ private:
     RetryBackoff backoff_;
     std::unique_ptr<CameraSession> session_;
     CameraLinkStatus status_{CameraLink::waiting, "not opened yet"};
-    bool streamed_before_ = false;     // a later open is a reconnection
-    bool reconnect_pending_ = false;   // the next frame is the first after a loss
+    bool streamed_before_ = false;     // a frame came before: the first frame of a later session is a reconnection
+    bool session_delivered_ = false;   // the open session has given a frame: the link is streaming
     Timestamp last_frame_time_;        // when the session last gave a frame, or was opened
     FrameSourceCounters counters_;
 };

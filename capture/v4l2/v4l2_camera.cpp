@@ -167,10 +167,10 @@ Status V4l2Session::set_format(const CaptureConfig& config) {
         log::warn(kLog, device_ + ": asked for " + std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
                             ", using the device's " + fourcc_text(format.fmt.pix.pixelformat));
     }
-    if (static_cast<int>(format.fmt.pix.width) != config.width ||
-        static_cast<int>(format.fmt.pix.height) != config.height) {
-        log::warn(kLog, log::str(device_, ": asked for ", config.width, "x", config.height, ", the device gives ",
-                                 format.fmt.pix.width, "x", format.fmt.pix.height));
+    if (auto size = check_delivered_size(device_, config, static_cast<int>(format.fmt.pix.width),
+                                         static_cast<int>(format.fmt.pix.height));
+        !size) {
+        return size;
     }
     layout_.width = static_cast<int>(format.fmt.pix.width);
     layout_.height = static_cast<int>(format.fmt.pix.height);

@@ -25,8 +25,12 @@ TEST_CASE("kuupvod command line: errors name the argument") {
     CHECK(parse_command_line({"--trajectory", "x.tum"}).message().find("needs --replay") != std::string::npos);
     CHECK(parse_command_line({"--frobnicate"}).message().find("unknown argument '--frobnicate'") != std::string::npos);
 
+    CHECK(parse_command_line({"--pace", "realtime"}).message() ==
+          "--pace needs --replay (a camera delivers frames at its own pace)");
+
     auto defaults = parse_command_line({});
     REQUIRE(defaults.ok());
+    CHECK(defaults->pace == Pace::live);  // no --replay: the camera
     kuupvo::daemon::KuupvodConfig config;
     config.lcm.url = "memq://";
     kuupvo::daemon::apply_overrides(*defaults, config);

@@ -1,5 +1,6 @@
 // kuupvod as a whole program: signals, systemd's notify protocol, a bad config, and LCM end to end. The tests run
-// build/bin/kuupvod on kitti-mini-straight's 51 frames at realtime pace, each with its own frame ring.
+// build/bin/kuupvod on kitti-mini-straight's 51 frames at realtime pace, each with its own frame ring, and without
+// --replay on a camera that is missing (a real camera is the system test's, test/system/).
 #include <doctest/doctest.h>
 
 #include <csignal>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/trajectory/trajectory_io.hpp"
+#include "kuupvo/status_t.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
 #include "test/support/child_process.hpp"
 #include "test/support/data.hpp"
@@ -278,4 +280,116 @@ TEST_CASE("kuupvod: VO_POSE for every processed frame and VO_STATUS counts that 
     CHECK(loop_counts(read_text(dir.file("stdout"))) == std::vector<long>{last[1], last[2], last[3], last[4]});
     MESSAGE("kitti-mini-straight at realtime pace: ", last[1], " captured, ", last[2], " processed, ", last[3],
             " dropped, ", last[4], " overruns");
+}
+
+namespace {
+/// The VO_STATUS messages of an LCM log file, in order.
+std::vector<kuupvo::status_t> logged_statuses(const std::string& file) {
+    std::vector<kuupvo::status_t> out;
+    lcm::LogFile log(file, "r");
+    if (!log.good()) return out;
+    while (const lcm::LogEvent* event = log.readNextEvent()) {
+        kuupvo::status_t status;
+        if (event->channel == "VO_STATUS" && status.decode(event->data, 0, event->datalen) == event->datalen)
+            out.push_back(status);
+    }
+    return out;
+}
+
+/// The first message that starts with `prefix`; empty when none does.
+std::string first_of(const std::vector<std::string>& messages, const std::string& prefix) {
+    for (const auto& m : messages)
+        if (m.rfind(prefix, 0) == 0) return m;
+    return {};
+}
+}  // namespace
+
+TEST_CASE("kuupvod: without --replay and with the camera missing it is READY, says camera lost and why, keeps the "
+          "watchdog fed and retries until SIGTERM stops it cleanly") {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("nocamera");
+    kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
+    REQUIRE(notify.bound());
+    const std::string lcm_log = dir.file("vo.lcmlog");
+    const std::string device = dir.file("video0");  // absent at start
+    nlohmann::json config;
+    config["frame_ring"]["name"] = ring.name;
+    config["lcm"]["url"] = "file://" + lcm_log + "?mode=w";
+    config["capture"] = {{"kind", "v4l2"}, {"device", device}, {"retry", {{"initial_s", 0.1}, {"max_s", 0.2}}}};
+    kuupvo::test::write_file(dir.file("kuupvod.json"), config.dump(2));
+    ChildProcess kuupvod({built_program("kuupvod"), "--config", dir.file("kuupvod.json")}, dir.file("stdout"),
+                         dir.file("stderr"));
+
+    std::vector<std::string> messages = notify.receive_until("READY=1", 30.0);
+    REQUIRE_MESSAGE(!messages.empty(), read_text(dir.file("stderr")));
+    REQUIRE_MESSAGE(messages.back() == "READY=1", read_text(dir.file("stderr")));
+    // Three watchdog periods without a camera: the daemon runs on and systemd would see it healthy.
+    for (int ping = 0; ping < 6; ++ping) {
+        auto more = notify.receive_until("WATCHDOG=1", 10.0);
+        messages.insert(messages.end(), more.begin(), more.end());
+        REQUIRE_MESSAGE(messages.back() == "WATCHDOG=1", read_text(dir.file("stderr")));
+    }
+    CHECK_FALSE(kuupvod.wait_exit(0).has_value());
+    const std::string missing = first_of(messages, "STATUS=camera lost: ");
+    CHECK_MESSAGE(missing.find("; camera: " + device + ": cannot open: No such file or directory") != std::string::npos,
+                  missing);
+
+    // Something appears at the path that is no camera: it is still retried, and the status gives the new reason.
+    kuupvo::test::write_file(device, "not a video device");
+    const std::string not_a_camera = "; camera: " + device + ": not a V4L2 device (VIDIOC_QUERYCAP)";
+    bool retried = false;
+    for (int waited = 0; waited < 100 && !retried; ++waited) {
+        for (const std::string& m : notify.receive_until("", 0.2)) {
+            retried = retried || (m.rfind("STATUS=camera lost: ", 0) == 0 && m.find(not_a_camera) != std::string::npos);
+            messages.push_back(m);
+        }
+    }
+    CHECK_MESSAGE(retried, read_text(dir.file("stderr")));
+
+    REQUIRE(kuupvod.send(SIGTERM));
+    const auto code = kuupvod.wait_exit(30.0);
+    const std::string err = read_text(dir.file("stderr"));
+    REQUIRE_MESSAGE(code.has_value(), err);
+    CHECK_MESSAGE(*code == 0, err);
+    auto after = notify.received();
+    messages.insert(messages.end(), after.begin(), after.end());
+    REQUIRE(!messages.empty());
+    CHECK(messages.back() == "STOPPING=1");
+    CHECK(count_of(messages, "READY=1") == 1);
+    CHECK(err.find("no camera yet: ready") != std::string::npos);
+
+    // VO_STATUS said the same on LCM: starting (the first report may come before the capture thread's first
+    // try), then camera lost while it ran, stopping at the end, nothing captured.
+    std::vector<kuupvo::status_t> statuses = logged_statuses(lcm_log);
+    if (!statuses.empty() && int{statuses.front().state} == int{kuupvo::status_t::STATE_STARTING})
+        statuses.erase(statuses.begin());
+    REQUIRE(statuses.size() >= 3);
+    for (std::size_t i = 0; i + 1 < statuses.size(); ++i)
+        CHECK(int{statuses[i].state} == int{kuupvo::status_t::STATE_CAMERA_LOST});
+    CHECK(int{statuses.back().state} == int{kuupvo::status_t::STATE_STOPPING});
+    CHECK(statuses.back().frames_captured == 0);
+    CHECK(statuses.front().message.find("cannot open: No such file or directory") != std::string::npos);
+}
+
+TEST_CASE("kuupvod: without --replay, capture.kind replay or a calibration of another size than the camera mode "
+          "is refused at start") {
+    kuupvo::test::TempDir dir;
+    const auto run = [&](const nlohmann::json& config) {
+        kuupvo::test::write_file(dir.file("kuupvod.json"), config.dump());
+        ChildProcess kuupvod({built_program("kuupvod"), "--config", dir.file("kuupvod.json")}, dir.file("stdout"),
+                             dir.file("stderr"));
+        const auto code = kuupvod.wait_exit(30.0);
+        REQUIRE(code.has_value());
+        CHECK(*code == 1);
+        return read_text(dir.file("stderr"));
+    };
+    const nlohmann::json lcm_off = {{"lcm", {{"enabled", false}}}};
+    nlohmann::json replay = lcm_off;
+    replay["capture"]["kind"] = "replay";
+    CHECK(run(replay) == "kuupvod: capture.kind is replay: give --replay PATH to replay a dataset, or set "
+                         "capture.kind to v4l2 or libcamera to run a camera\n");
+    nlohmann::json other_size = lcm_off;
+    other_size["capture"] = {{"width", 640}, {"height", 480}};
+    CHECK(run(other_size) == "kuupvod: capture.width x capture.height (640x480) differs from camera.width x "
+                             "camera.height (1280x720): the calibration must be of the mode the camera runs\n");
 }

@@ -324,3 +324,42 @@ TEST_CASE("vo loop: the first frame after a camera reconnection restarts trackin
     rig.run_camera(6);
     CHECK(rig.pipeline.resets == 1);
 }
+
+TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status with the reason, and a fed watchdog "
+          "while the capture thread keeps trying; then it streams") {
+    LoopRig rig("camera-away", [](int) { return 10; });
+    CaptureState capture;
+    capture.link = {kuupvo::capture::CameraLink::waiting, "/dev/video0: cannot open: No such file or directory"};
+    // The capture thread's source answers without a frame once per 100 ms (its poll timeout) for 3 s.
+    for (int i = 0; i < 30; ++i) {
+        capture.camera_waits = static_cast<std::uint64_t>(i + 1);
+        rig.loop->update_capture(capture);
+        CHECK_FALSE(rig.loop->process_newest());
+        rig.loop->tick(rig.clock.now());
+        rig.drain_notify();
+        rig.clock.ns += 100 * kMs;
+    }
+    rig.drain_lcm();
+    auto away = rig.take_notified();
+    REQUIRE(!away.empty());
+    CHECK(away[0] == "READY=1");  // systemd sees the service up, not a start that times out
+    CHECK(count_of(away, "READY=1") == 1);
+    CHECK(count_of(away, "STATUS=camera lost: ") == 3);  // at 0, 1 and 2 s
+    CHECK(away[1].find("; camera: /dev/video0: cannot open: No such file or directory") != std::string::npos);
+    // Pings every 0.2 s (WatchdogSec 0.4 s): at 0, 0.2, ..., 2.8 s.
+    CHECK(count_of(away, "WATCHDOG=1") == 15);
+    REQUIRE(rig.statuses.size() == 3);
+    for (const auto& s : rig.statuses) CHECK(int{s.state} == int{kuupvo::status_t::STATE_CAMERA_LOST});
+
+    // The camera appears: a first start, no reconnection, so nothing to reset.
+    capture.link = {};
+    rig.loop->update_capture(capture);
+    rig.next_frame = rig.clock.ns / (50 * kMs) + 1;
+    rig.run_camera(rig.next_frame + 5);
+    CHECK(rig.pipeline.processed.size() == 5);
+    CHECK(rig.pipeline.resets == 0);
+    CHECK(count_of(rig.take_notified(), "READY=1") == 0);  // once per run
+    rig.loop->tick(Timestamp::from_ns(rig.clock.ns + 1000 * kMs));
+    rig.drain_lcm();
+    CHECK(int{rig.statuses.back().state} == int{kuupvo::status_t::STATE_TRACKING});
+}

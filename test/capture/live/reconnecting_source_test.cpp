@@ -195,3 +195,34 @@ TEST_CASE("reconnecting source: a camera that stops delivering counts as lost af
     CHECK(camera.opens == 2);
     CHECK(camera.open_sessions == 1);
 }
+
+TEST_CASE("reconnecting source: a device that opens but delivers nothing stays lost, and is reopened") {
+    ScriptedCamera camera;
+    camera.openings = {{"", {frame_event(), error_event("/dev/video0: the device reports an error")}},
+                       {"", {}},  // opens, then only timeouts (a loopback device whose writer has gone)
+                       {"", {frame_event()}}};
+    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
+
+    Frame frame;
+    CHECK(next_delivery(source, frame) == NextFrame::frame);
+    auto lost = source.next(frame);
+    REQUIRE(lost.ok());
+    CHECK(source.link_status().link == CameraLink::lost);
+    // Reopened after 0.5 s; it waits for frames in vain and stays lost until the stall timeout closes it.
+    while (camera.opens < 2) REQUIRE(source.next(frame).ok());
+    CHECK(source.link_status().link == CameraLink::lost);
+    CHECK(source.link_status().detail == "opened, waiting for its first frame");
+    const double opened_at = camera.clock.now_s - 0.2;  // the open, then one wait of the poll timeout
+    while (camera.open_sessions == 1) {
+        CHECK(source.link_status().link == CameraLink::lost);
+        REQUIRE(source.next(frame).ok());
+    }
+    const double closed_at = camera.clock.now_s;
+    CHECK(closed_at - opened_at == doctest::Approx(1.2));  // 6 waits of 0.2 s pass the 1 s stall timeout
+    CHECK(source.link_status().detail == "no frame for 1 s");
+    // Its waits kept doubling, as nothing streamed: 1 s until the next open, which brings frames.
+    CHECK(next_delivery(source, frame) == NextFrame::frame_after_reconnect);
+    CHECK(camera.clock.now_s - closed_at == doctest::Approx(1.0 + 0.05));
+    CHECK(source.link_status().link == CameraLink::streaming);
+    CHECK(source.counters().reconnects == 1);
+}
