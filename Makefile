@@ -130,7 +130,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test demo accuracy deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -149,6 +149,15 @@ accuracy: all
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
+
+# kuupvod installed into a Debian 12 VM (image built once and cached) with systemd and a v4l2loopback camera,
+# checked there (test/system/run-system-test.sh). Needs root; installs qemu and mmdebstrap when missing.
+SYSTEM_TEST_INSTALL := $(BUILD)/system-test/install
+system-test: all
+	@tools/build/install-deps.sh --system-test
+	rm -rf $(SYSTEM_TEST_INSTALL)
+	$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(SYSTEM_TEST_INSTALL) PREFIX=/usr/local
+	test/system/run-system-test.sh $(BUILD) $(SYSTEM_TEST_INSTALL)
 
 deps:
 	@tools/build/install-deps.sh
@@ -171,6 +180,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

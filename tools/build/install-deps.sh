@@ -1,12 +1,22 @@
 #!/bin/sh
 # Installs the Debian packages kuupvo builds and tests with. With --if-missing it only acts when one is absent,
-# so `make test` can call it every time a fresh build tree is configured. Works as root, uses sudo otherwise.
+# so `make test` can call it every time a fresh build tree is configured. With --system-test it installs what
+# `make system-test` needs instead (qemu, mmdebstrap, mke2fs), which the other targets never ask for.
+# Works as root, uses sudo otherwise.
 set -eu
+if [ "${1:-}" = "--system-test" ]; then
+    PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs"
+    shift
+    set -- --if-missing
+else
 PACKAGES="g++ make pkg-config libopencv-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
 liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev libceres-dev \
 python3 python3-matplotlib python3-numpy iproute2"
+fi
 # lcm-spy's types are compiled to a jar: any JDK will do, Debian's default one when none is there.
-command -v javac >/dev/null 2>&1 || PACKAGES="$PACKAGES default-jdk-headless"
+case "$PACKAGES" in
+    *liblcm-java*) command -v javac >/dev/null 2>&1 || PACKAGES="$PACKAGES default-jdk-headless" ;;
+esac
 
 missing=""
 for p in $PACKAGES; do

@@ -67,12 +67,18 @@ std::string status_text(const kuupvo::status_t& status) {
     return status.message + line;
 }
 
+Pose T_w_c_of(const kuupvo::pose_t& pose) {
+    const Eigen::Quaterniond q(pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3]);
+    return Pose(q.normalized(), Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]));
+}
+
 std::string pose_text(const kuupvo::pose_t& pose) {
     char line[200];
-    std::snprintf(line, sizeof line, "frame %lld %s: position %.3f %.3f %.3f, %d inliers, quality %.2f%s",
+    std::snprintf(line, sizeof line,
+                  "frame %lld %s: position %.3f %.3f %.3f, %d inliers, quality %.2f, %d resets%s",
                   static_cast<long long>(pose.frame_sequence), tracking_name(pose.tracking_state), pose.position[0],
                   pose.position[1], pose.position[2], pose.inlier_count, static_cast<double>(pose.quality),
-                  pose.is_keyframe ? ", keyframe" : "");
+                  pose.reset_counter, pose.is_keyframe ? ", keyframe" : "");
     return line;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <kuupvo/pose_t.hpp>
+#include "common/pose.hpp"
 #include <kuupvo/status_t.hpp>
 
 namespace kuupvo::listen {
@@ -41,5 +42,7 @@ private:
 std::string status_text(const kuupvo::status_t& status);
 /// One line for a pose message.
 std::string pose_text(const kuupvo::pose_t& pose);
+/// The message's T_w_c (camera -> world).
+Pose T_w_c_of(const kuupvo::pose_t& pose);
 
 }  // namespace kuupvo::listen

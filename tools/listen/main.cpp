@@ -10,6 +10,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/trajectory/trajectory_io.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
@@ -19,7 +20,7 @@ namespace {
 
 const char* const kUsage =
     "usage: kuupvo-listen [--config FILE] [--lcm-url URL] [--poses] [--until-stopping] [--idle-timeout S]\n"
-    "                     [--ready-file FILE]\n"
+    "                     [--ready-file FILE] [--trajectory FILE]\n"
     "\n"
     "  --config FILE       kuupvod's config: its lcm block names the URL and the channels\n"
     "  --lcm-url URL       listen here instead (then lcm.url, $LCM_DEFAULT_URL, udpm://239.255.76.67:7667?ttl=0)\n"
@@ -27,7 +28,9 @@ const char* const kUsage =
     "  --until-stopping    end when kuupvod's last status (state stopping) arrives; exit 1 unless the counts add\n"
     "                      up and one pose came per processed frame\n"
     "  --idle-timeout S    end after S seconds without a message (default: wait until Ctrl-C)\n"
-    "  --ready-file FILE   create FILE once subscribed, so a script can start kuupvod after it\n";
+    "  --ready-file FILE   create FILE once subscribed, so a script can start kuupvod after it\n"
+    "  --trajectory FILE   at the end, write the tracked poses (state tracking) as a TUM trajectory T_w_c, stamped\n"
+    "                      with their capture times\n";
 
 std::atomic<bool> g_stop{false};
 extern "C" void request_stop(int) { g_stop.store(true); }
@@ -38,7 +41,7 @@ int fail(const std::string& message, int code = 1) {
 }
 
 struct Options {
-    std::string config_file, lcm_url, ready_file;
+    std::string config_file, lcm_url, ready_file, trajectory_file;
     bool poses = false, until_stopping = false;
     double idle_timeout_s = 0;
 };
@@ -59,9 +62,12 @@ int main(int argc, char** argv) {
             options.poses = true;
         } else if (arg == "--until-stopping") {
             options.until_stopping = true;
-        } else if ((arg == "--config" || arg == "--lcm-url" || arg == "--ready-file") && has_value) {
-            (arg == "--config" ? options.config_file : arg == "--lcm-url" ? options.lcm_url : options.ready_file) =
-                args[++i];
+        } else if ((arg == "--config" || arg == "--lcm-url" || arg == "--ready-file" || arg == "--trajectory") &&
+                   has_value) {
+            (arg == "--config"       ? options.config_file
+             : arg == "--lcm-url"    ? options.lcm_url
+             : arg == "--ready-file" ? options.ready_file
+                                     : options.trajectory_file) = args[++i];
         } else if (arg == "--idle-timeout" && has_value) {
             char* end = nullptr;
             options.idle_timeout_s = std::strtod(args[++i].c_str(), &end);
@@ -79,9 +85,16 @@ int main(int argc, char** argv) {
     if (!lcm.good()) return fail("LCM cannot open '" + url + "'");
 
     listen::ListenTally tally;
+    Trajectory tracked;
     ipc::VoSubscriber subscriber(lcm, config->lcm.channels,
                                  {[&](const kuupvo::pose_t& pose) {
                                       tally.add(pose);
+                                      if (pose.tracking_state == kuupvo::pose_t::STATE_TRACKING &&
+                                          (tracked.empty() ||
+                                           pose.capture_time_us * 1000 > tracked.stamps.back().ns)) {
+                                          tracked.poses.push_back(listen::T_w_c_of(pose));
+                                          tracked.stamps.push_back(Timestamp::from_ns(pose.capture_time_us * 1000));
+                                      }
                                       if (options.poses) std::printf("VO_POSE   %s\n", listen::pose_text(pose).c_str());
                                   },
                                   [&](const kuupvo::status_t& status) {
@@ -109,6 +122,11 @@ int main(int argc, char** argv) {
         if (options.idle_timeout_s > 0 && idle_s >= options.idle_timeout_s) break;
     }
     std::fputs(tally.report().c_str(), stdout);
+    if (!options.trajectory_file.empty()) {
+        if (tracked.empty()) return fail("no tracked pose arrived: nothing written to " + options.trajectory_file);
+        if (auto written = write_tum(options.trajectory_file, tracked); !written) return fail(written.message());
+        std::printf("  %zu tracked poses written to %s\n", tracked.size(), options.trajectory_file.c_str());
+    }
     if (subscriber.undecodable() > 0)
         std::printf("  %llu messages on these channels did not decode\n",
                     static_cast<unsigned long long>(subscriber.undecodable()));
