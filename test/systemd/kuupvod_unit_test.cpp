@@ -71,7 +71,7 @@ TEST_CASE("systemd unit: the settings the daemon relies on are there") {
                              "ConfigurationDirectory=kuupvo", "ProtectSystem=strict", "ReadWritePaths=/dev/shm",
                              "RemoveIPC=no", "RestrictAddressFamilies=AF_UNIX AF_INET AF_NETLINK",
                              "IPAddressAllow=localhost multicast", "DeviceAllow=char-video4linux rw",
-                             "DeviceAllow=char-media rw",
+                             "DeviceAllow=char-media rw", "ExecStartPre=-+/sbin/modprobe -q -a videodev mc",
                              "ExecStart=@bindir@/kuupvod --config /etc/kuupvo/kuupvod.json"}) {
         CHECK_MESSAGE(unit.find(std::string("\n") + line + "\n") != std::string::npos, line);
     }
