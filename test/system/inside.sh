@@ -27,16 +27,15 @@ check() {  # NAME OK(0|1) DETAIL
     say "$verdict $1: $3"
 }
 unit() { systemctl show -P "$1" kuupvod.service; }
-# Polls CONDITION (a shell command) every 0.5 s for at most SECONDS; true when it held.
+uptime_s() { cut -d. -f1 /proc/uptime; }
+# Polls CONDITION (a shell command) every 0.5 s for at most SECONDS of the VM's clock; true when it held.
 wait_until() {
-    limit=$(( $1 * 2 ))
-    shift
-    while [ "$limit" -gt 0 ]; do
-        if sh -c "$1"; then return 0; fi
+    deadline=$(( $(uptime_s) + $1 ))
+    while :; do
+        if sh -c "$2"; then return 0; fi
+        [ "$(uptime_s)" -lt "$deadline" ] || return 1
         sleep 0.5
-        limit=$(( limit - 1 ))
     done
-    return 1
 }
 listen() {  # NAME: kuupvo-listen in the background, recording into out/listen-NAME.txt and out/poses-NAME.tum
     rm -f "/tmp/listen-$1.ready"
@@ -65,7 +64,8 @@ check camera-missing-at-boot $? "STATUS: $(unit StatusText)"
 check no-restart-while-missing $? "NRestarts $(unit NRestarts) after $(cut -d' ' -f1 /proc/uptime) s without a camera"
 
 # 2. The camera appears: v4l2loopback, fed with the first part of the sequence.
-modprobe v4l2loopback devices=1 video_nr=0 exclusive_caps=1 max_buffers=4 card_label=kuupvo-feed
+# exclusive_caps=0: the node stays an output device while kuupvod holds it open, so the feeder can come back.
+modprobe v4l2loopback devices=1 video_nr=0 exclusive_caps=0 max_buffers=4 card_label=kuupvo-feed
 check v4l2loopback-loaded $? "$(cat /sys/class/video4linux/video0/name 2>/dev/null) at /dev/video0"
 cp -r "$in/sequence" /tmp/sequence
 listen a
@@ -96,7 +96,7 @@ check firewall-reset-on-return $? "$(grep -m1 'VO_POSE .* [1-9][0-9]* resets' "$
 # 4. kill -9: systemd restarts kuupvod, which finds the camera streaming.
 pid=$(unit MainPID)
 kill -9 "$pid"
-wait_until 40 "[ \"\$(systemctl show -P NRestarts kuupvod.service)\" = 1 ] &&
+wait_until 90 "[ \"\$(systemctl show -P NRestarts kuupvod.service)\" = 1 ] &&
                [ \"\$(systemctl show -P ActiveState kuupvod.service)\" = active ] &&
                [ \"\$(systemctl show -P MainPID kuupvod.service)\" != $pid ]"
 check restart-after-kill-9 $? "killed $pid; now MainPID $(unit MainPID), NRestarts $(unit NRestarts), $(unit ActiveState)"
@@ -123,7 +123,8 @@ modprobe vivid n_devs=1 node_types=0x1 vid_cap_nr=8
 check vivid-loaded $? "$(cat /sys/class/video4linux/video8/name 2>/dev/null) at /dev/video8"
 KUUPVO_TEST_VIVID=/dev/video8 "$in/kuupvo-tests" -tc='v4l2 vivid*' > "$out/vivid.txt" 2>&1
 vivid_rc=$?
-grep -q "skipped" "$out/vivid.txt" && grep -q '[1-9][0-9]* skipped' "$out/vivid.txt" && vivid_rc=1
+# Both vivid cases ran (the other cases are filtered out, not skipped for want of the device).
+grep -q 'test cases: *2 | *2 passed | 0 failed' "$out/vivid.txt" || vivid_rc=1
 check vivid-v4l2-source $vivid_rc "$(grep 'test cases' "$out/vivid.txt")"
 
 journalctl -b -o short-monotonic > "$out/journal.txt" 2>&1

@@ -22,8 +22,8 @@ ate_percent=${KUUPVO_SYSTEM_TEST_ATE_PERCENT:-3}
 width=320
 height=180
 fps=10
-frames_a=240
-frames_b=120
+frames_a=200
+frames_b=300
 t0=$(date +%s)
 
 say() { echo "system-test [$(( $(date +%s) - t0 )) s]: $*"; }
@@ -38,7 +38,7 @@ command -v mmdebstrap >/dev/null || fail "mmdebstrap is missing (tools/build/ins
 qemu-system-x86_64 -version >/dev/null 2>&1 || fail "qemu-system-x86_64 does not run on this machine: $(qemu-system-x86_64 -version 2>&1 | head -n 1)"
 
 bin=$build/bin
-sequence=$work/sequence
+sequence=$work/sequence-${width}x$height-${fps}hz-$((frames_a + frames_b))
 if [ ! -f "$sequence/params.json" ]; then
     say "rendering the sequence (square drive, ${width}x$height fisheye, $fps Hz, $((frames_a + frames_b)) frames)"
     rm -rf "$sequence"
@@ -63,7 +63,7 @@ python3 - "$sequence/camera.json" "$run/root/etc/kuupvo/kuupvod.json" $width $he
 import json, sys
 camera_file, config_file, width, height, fps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5])
 config = {
-    "camera": json.load(open(camera_file)),
+    "camera": json.load(open(camera_file))["camera"],
     "capture": {"kind": "v4l2", "device": "/dev/video0", "width": width, "height": height, "pixel_format": "GREY",
                 "fps": fps, "stall_timeout_s": 1.5, "retry": {"initial_s": 0.2, "max_s": 1.0}},
 }
@@ -80,7 +80,8 @@ trap - EXIT
 
 cp "$here/inside.sh" "$run/share/in/"
 cp -r "$sequence" "$run/share/in/sequence"
-cp "$bin/kuupvo-tests" "$run/share/in/"
+# Without its debug information the test binary loads over 9p in seconds rather than minutes under TCG.
+strip --strip-debug -o "$run/share/in/kuupvo-tests" "$bin/kuupvo-tests"
 printf 'FRAMES_A=%s\nFRAMES_B=%s\n' $frames_a $frames_b > "$run/share/in/params.env"
 say "disk ready"
 
