@@ -172,9 +172,11 @@ install: all
 	install -m 0755 tools/spy/print_poses.py $(DESTDIR)$(PREFIX)/share/kuupvo/
 	rm -rf $(DESTDIR)$(PREFIX)/share/kuupvo/python && cp -r $(BUILD)/share/python $(DESTDIR)$(PREFIX)/share/kuupvo/python
 	[ -e $(DESTDIR)/etc/kuupvo/kuupvod.json ] || install -m 0644 config/default.json $(DESTDIR)/etc/kuupvo/kuupvod.json
-	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(PREFIX)/lib/sysusers.d
+	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(PREFIX)/lib/sysusers.d \
+		$(DESTDIR)$(PREFIX)/lib/modules-load.d
 	sed 's|@bindir@|$(PREFIX)/bin|g' systemd/kuupvod.service.in > $(DESTDIR)$(PREFIX)/lib/systemd/system/kuupvod.service
 	install -m 0644 systemd/kuupvod.sysusers.conf $(DESTDIR)$(PREFIX)/lib/sysusers.d/kuupvod.conf
+	install -m 0644 systemd/kuupvod.modules-load.conf $(DESTDIR)$(PREFIX)/lib/modules-load.d/kuupvod.conf
 
 clean:
 	rm -rf $(BUILD)

@@ -71,7 +71,7 @@ TEST_CASE("systemd unit: the settings the daemon relies on are there") {
                              "ConfigurationDirectory=kuupvo", "ProtectSystem=strict", "ReadWritePaths=/dev/shm",
                              "RemoveIPC=no", "RestrictAddressFamilies=AF_UNIX AF_INET AF_NETLINK",
                              "IPAddressAllow=localhost multicast", "DeviceAllow=char-video4linux rw",
-                             "DeviceAllow=char-media rw", "ExecStartPre=-+/sbin/modprobe -q -a videodev mc",
+                             "DeviceAllow=char-media rw",
                              "ExecStart=@bindir@/kuupvod --config /etc/kuupvo/kuupvod.json"}) {
         CHECK_MESSAGE(unit.find(std::string("\n") + line + "\n") != std::string::npos, line);
     }
@@ -85,4 +85,11 @@ TEST_CASE("systemd unit: the settings the daemon relies on are there") {
     users << users_in.rdbuf();
     CHECK(users.str().find("\nu kuupvo ") != std::string::npos);
     CHECK(users.str().find("\nm kuupvo video\n") != std::string::npos);
+
+    // The device groups DeviceAllow names exist only once their drivers are loaded, before the unit starts.
+    std::ifstream modules_in(kuupvo::test::source_path("systemd/kuupvod.modules-load.conf"));
+    std::ostringstream modules;
+    modules << modules_in.rdbuf();
+    CHECK(modules.str().find("\nvideodev\n") != std::string::npos);
+    CHECK(modules.str().find("\nmc\n") != std::string::npos);
 }
