@@ -93,17 +93,21 @@ check camera-back $? "STATUS: $(unit StatusText)"
 wait_until 30 "grep -q 'VO_POSE .* [1-9][0-9]* resets' '$out/listen-b.txt'"
 check firewall-reset-on-return $? "$(grep -m1 'VO_POSE .* [1-9][0-9]* resets' "$out/listen-b.txt")"
 
-# 4. kill -9: systemd restarts kuupvod, which finds the camera streaming.
+wait "$feeder"
+check feed-b $? "$(tail -n 1 "$out/feed-b.txt")"
+
+# 4. kill -9: systemd restarts kuupvod, which then finds the camera when it streams again.
 pid=$(unit MainPID)
 kill -9 "$pid"
 wait_until 90 "[ \"\$(systemctl show -P NRestarts kuupvod.service)\" = 1 ] &&
                [ \"\$(systemctl show -P ActiveState kuupvod.service)\" = active ] &&
                [ \"\$(systemctl show -P MainPID kuupvod.service)\" != $pid ]"
 check restart-after-kill-9 $? "killed $pid; now MainPID $(unit MainPID), NRestarts $(unit NRestarts), $(unit ActiveState)"
-wait_until 30 'systemctl show -P StatusText kuupvod.service | grep -q "^\(initialising\|tracking\|lost\): "'
+kuupvo-feed --device /dev/video0 --sequence /tmp/sequence --count 100 > "$out/feed-c.txt" 2>&1 &
+feeder=$!
+wait_until 60 'systemctl show -P StatusText kuupvod.service | grep -q "^\(initialising\|tracking\|lost\): "'
 check streaming-after-restart $? "STATUS: $(unit StatusText)"
 wait "$feeder"
-check feed-b $? "$(tail -n 1 "$out/feed-b.txt")"
 stop_listener
 
 # SIGTERM through systemd: a clean stop.
