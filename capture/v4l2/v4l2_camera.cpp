@@ -15,6 +15,7 @@
 
 #include "capture/live/newest_buffer_picker.hpp"
 #include "capture/live/pixel_format.hpp"
+#include "capture/v4l2/xioctl.hpp"
 #include "common/log.hpp"
 
 namespace kuupvo::capture {
@@ -26,14 +27,6 @@ constexpr const char* kLog = "v4l2";
 constexpr std::uint32_t kTegraCameraCidBase = V4L2_CTRL_CLASS_CAMERA | 0x2000;
 constexpr std::uint32_t kTegraGain = kTegraCameraCidBase + 9;
 constexpr std::uint32_t kTegraExposure = kTegraCameraCidBase + 10;
-
-int xioctl(int fd, unsigned long request, void* arg) {
-    int rc;
-    do {
-        rc = ioctl(fd, request, arg);
-    } while (rc == -1 && errno == EINTR);
-    return rc;
-}
 
 std::string errno_text() { return std::strerror(errno); }
 

@@ -9,20 +9,11 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "capture/v4l2/xioctl.hpp"
 #include "common/log.hpp"
 
 namespace kuupvo::feed {
-namespace {
-
-int xioctl(int fd, unsigned long request, void* arg) {
-    int rc;
-    do {
-        rc = ioctl(fd, request, arg);
-    } while (rc == -1 && errno == EINTR);
-    return rc;
-}
-
-}  // namespace
+using capture::xioctl;
 
 Result<std::unique_ptr<V4l2Output>> V4l2Output::open(const std::string& device, int width, int height, double fps) {
     const int fd = ::open(device.c_str(), O_RDWR | O_CLOEXEC);
