@@ -52,6 +52,32 @@ image=$("$here/build-image.sh" "$cache" "$bin/kuupvod" "$bin/kuupvo-feed" "$bin/
     fail "the VM image could not be built (see the messages above)"
 say "VM image ready: $image"
 
+# KVM when it boots this kernel; some machines have a /dev/kvm that cannot (a software one), so a short probe boot
+# decides unless KUUPVO_VM_ACCEL says.
+boot() {  # ACCEL TIMEOUT_S CONSOLE_LOG [EXTRA KERNEL ARGS] [EXTRA DRIVE OPTIONS]
+    cpu=max
+    [ "$1" = kvm ] && cpu=host
+    timeout "$2" qemu-system-x86_64 -machine q35,accel="$1" -cpu $cpu -smp 2 -m 2048 -nodefaults -no-reboot \
+        -display none -serial file:"$3" -kernel "$image/vmlinuz" -initrd "$image/initrd.img" \
+        -append "root=/dev/vda rw console=ttyS0 panic=-1 quiet ${4:-}" \
+        -drive file="$disk",format=raw,if=virtio,cache=unsafe${5:-} \
+        -virtfs local,path="$run/share",mount_tag=kuupvo,security_model=none,id=kuupvo \
+        -device virtio-rng-pci -nic none
+}
+accel=${KUUPVO_VM_ACCEL:-}
+mkdir -p "$run/share"  # the probe's qemu needs the share's folder
+if [ -z "$accel" ]; then
+    accel=tcg
+    if [ -r /dev/kvm ] && [ -w /dev/kvm ]; then
+        say "probing KVM: booting the kernel with it to an init that exits at once (20 s at most)"
+        # On the cached image itself, read-only (snapshot=on): the run's disk is not made yet.
+        disk=$image/base.img
+        boot kvm 20 "$work/kvm-probe.log" "init=/bin/true" ",snapshot=on" >/dev/null 2>&1 || true
+        # The initramfs mounted the root file system and ran the init, whose exit the kernel reports.
+        grep -q "Attempted to kill init" "$work/kvm-probe.log" && accel=kvm
+        [ "$accel" = kvm ] || say "KVM does not boot this kernel here ($(grep -c . "$work/kvm-probe.log") console lines): TCG"
+    fi
+fi
 # A fresh disk: a sparse copy of the cached image with kuupvod installed and enabled in it, as an operator would.
 rm -rf "$run"
 mkdir -p "$run/root" "$run/share/in" "$run/share/out"
@@ -70,6 +96,12 @@ config = {
 json.dump(config, open(config_file, "w"), indent=2)
 EOF
 cp "$here/units/"*.service "$run/root/etc/systemd/system/"
+if [ "$accel" = tcg ]; then
+    # Emulated, the VM runs 10 to 50 times slower than the host, and one frame (an initialisation with bundle
+    # adjustment) has been seen to take over the unit's 5 s between two pings on a loaded machine.
+    mkdir -p "$run/root/etc/systemd/system/kuupvod.service.d"
+    printf '[Service]\nWatchdogSec=30\n' > "$run/root/etc/systemd/system/kuupvod.service.d/tcg-watchdog.conf"
+fi
 echo "kuupvo /mnt/kuupvo 9p trans=virtio,version=9p2000.L,msize=1048576 0 0" >> "$run/root/etc/fstab"
 mkdir -p "$run/root/mnt/kuupvo"
 systemd-sysusers --root="$run/root" >/dev/null
@@ -85,29 +117,7 @@ strip --strip-debug -o "$run/share/in/kuupvo-tests" "$bin/kuupvo-tests"
 printf 'FRAMES_A=%s\nFRAMES_B=%s\n' $frames_a $frames_b > "$run/share/in/params.env"
 say "disk ready"
 
-# KVM when it boots this kernel; some machines have a /dev/kvm that cannot (a software one), so a short probe boot
-# decides unless KUUPVO_VM_ACCEL says.
-boot() {  # ACCEL TIMEOUT_S CONSOLE_LOG [EXTRA KERNEL ARGS] [EXTRA DRIVE OPTIONS]
-    cpu=max
-    [ "$1" = kvm ] && cpu=host
-    timeout "$2" qemu-system-x86_64 -machine q35,accel="$1" -cpu $cpu -smp 2 -m 2048 -nodefaults -no-reboot \
-        -display none -serial file:"$3" -kernel "$image/vmlinuz" -initrd "$image/initrd.img" \
-        -append "root=/dev/vda rw console=ttyS0 panic=-1 quiet ${4:-}" \
-        -drive file="$run/disk.img",format=raw,if=virtio,cache=unsafe${5:-} \
-        -virtfs local,path="$run/share",mount_tag=kuupvo,security_model=none,id=kuupvo \
-        -device virtio-rng-pci -nic none
-}
-accel=${KUUPVO_VM_ACCEL:-}
-if [ -z "$accel" ]; then
-    accel=tcg
-    if [ -r /dev/kvm ] && [ -w /dev/kvm ]; then
-        say "probing KVM: booting the kernel with it to an init that exits at once (20 s at most)"
-        boot kvm 20 "$work/kvm-probe.log" "init=/bin/true" ",snapshot=on" >/dev/null 2>&1 || true
-        # The initramfs mounted the root file system and ran the init, whose exit the kernel reports.
-        grep -q "Attempted to kill init" "$work/kvm-probe.log" && accel=kvm
-        [ "$accel" = kvm ] || say "KVM does not boot this kernel here ($(grep -c . "$work/kvm-probe.log") console lines): TCG"
-    fi
-fi
+disk=$run/disk.img
 say "booting the VM under $accel (qemu $(qemu-system-x86_64 -version | head -n 1 | sed 's/.*version //'))"
 boot_start=$(date +%s)
 boot "$accel" 900 "$run/console.log" || true
