@@ -132,7 +132,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test demo accuracy deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -152,6 +152,15 @@ accuracy: all
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
 
+# kuupvod installed into a Debian 12 VM (image built once and cached) with systemd and a v4l2loopback camera,
+# checked there (test/system/run-system-test.sh). Needs root; installs qemu and mmdebstrap when missing.
+SYSTEM_TEST_INSTALL := $(BUILD)/system-test/install
+system-test: all
+	@tools/build/install-deps.sh --system-test
+	rm -rf $(SYSTEM_TEST_INSTALL)
+	$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(SYSTEM_TEST_INSTALL) PREFIX=/usr/local
+	test/system/run-system-test.sh $(BUILD) $(SYSTEM_TEST_INSTALL)
+
 deps:
 	@tools/build/install-deps.sh
 
@@ -165,14 +174,16 @@ install: all
 	install -m 0755 tools/spy/print_poses.py $(DESTDIR)$(PREFIX)/share/kuupvo/
 	rm -rf $(DESTDIR)$(PREFIX)/share/kuupvo/python && cp -r $(BUILD)/share/python $(DESTDIR)$(PREFIX)/share/kuupvo/python
 	[ -e $(DESTDIR)/etc/kuupvo/kuupvod.json ] || install -m 0644 config/default.json $(DESTDIR)/etc/kuupvo/kuupvod.json
-	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(PREFIX)/lib/sysusers.d
+	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(PREFIX)/lib/sysusers.d \
+		$(DESTDIR)$(PREFIX)/lib/modules-load.d
 	sed 's|@bindir@|$(PREFIX)/bin|g' systemd/kuupvod.service.in > $(DESTDIR)$(PREFIX)/lib/systemd/system/kuupvod.service
 	install -m 0644 systemd/kuupvod.sysusers.conf $(DESTDIR)$(PREFIX)/lib/sysusers.d/kuupvod.conf
+	install -m 0644 systemd/kuupvod.modules-load.conf $(DESTDIR)$(PREFIX)/lib/modules-load.d/kuupvod.conf
 
 clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

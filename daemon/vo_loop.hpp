@@ -60,7 +60,10 @@ public:
     bool process_newest();
 
     /// VO_STATUS and STATUS= when a status period is over (the first call reports at once), WATCHDOG=1 when due and
-    /// frames were processed since the last ping. Call it after every frame and while waiting.
+    /// the loop made progress since the last ping: frames processed, or the capture thread still trying a camera
+    /// that is away. READY=1 also comes once a live camera is known to be missing, as the daemon then runs and
+    /// reports camera_lost instead of a start that systemd would time out and restart. Call it after every frame
+    /// and while waiting.
     void tick(Timestamp now);
 
     /// The live part of a config reload: the loop block and lcm.status_hz. Fails (changing nothing) when the new
@@ -83,6 +86,7 @@ private:
     void set_pipeline_load();
     /// The metric pose of this frame, its slip on LCM and the slip episodes in the summary.
     const vo::Odometry& apply_scale(const vo::Odometry& odometry);
+    void send_ready(const char* why);
 
     ipc::FrameRingReader& ring_;
     vo::Pipeline& pipeline_;
@@ -104,6 +108,7 @@ private:
     vo::Odometry metric_odometry_;                 ///< the pipeline's odometry with the metric pose
     std::optional<Timestamp> slip_started_;        ///< capture time of the first frame of the slip episode on
     Timestamp last_slip_frame_;                    ///< capture time of the last frame seen slipping
+    bool ready_sent_ = false;
 
     Timestamp started_;
     StatusPeriod period_;

@@ -15,6 +15,7 @@
 
 #include "capture/live/newest_buffer_picker.hpp"
 #include "capture/live/pixel_format.hpp"
+#include "capture/v4l2/xioctl.hpp"
 #include "common/log.hpp"
 
 namespace kuupvo::capture {
@@ -26,14 +27,6 @@ constexpr const char* kLog = "v4l2";
 constexpr std::uint32_t kTegraCameraCidBase = V4L2_CTRL_CLASS_CAMERA | 0x2000;
 constexpr std::uint32_t kTegraGain = kTegraCameraCidBase + 9;
 constexpr std::uint32_t kTegraExposure = kTegraCameraCidBase + 10;
-
-int xioctl(int fd, unsigned long request, void* arg) {
-    int rc;
-    do {
-        rc = ioctl(fd, request, arg);
-    } while (rc == -1 && errno == EINTR);
-    return rc;
-}
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -167,10 +160,10 @@ Status V4l2Session::set_format(const CaptureConfig& config) {
         log::warn(kLog, device_ + ": asked for " + std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
                             ", using the device's " + fourcc_text(format.fmt.pix.pixelformat));
     }
-    if (static_cast<int>(format.fmt.pix.width) != config.width ||
-        static_cast<int>(format.fmt.pix.height) != config.height) {
-        log::warn(kLog, log::str(device_, ": asked for ", config.width, "x", config.height, ", the device gives ",
-                                 format.fmt.pix.width, "x", format.fmt.pix.height));
+    if (auto size = check_delivered_size(device_, config, static_cast<int>(format.fmt.pix.width),
+                                         static_cast<int>(format.fmt.pix.height));
+        !size) {
+        return size;
     }
     layout_.width = static_cast<int>(format.fmt.pix.width);
     layout_.height = static_cast<int>(format.fmt.pix.height);
