@@ -63,7 +63,7 @@ else
     "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum"
 fi
 
-echo "demo: accuracy against the ground truth (Sim(3) alignment: a monocular VO has no metric scale yet)"
-"$bin/kuupvo-eval" --ref "$sequence/groundtruth.txt" --est "$demo/estimate.tum" --format tum --align sim3 \
+echo "demo: accuracy against the ground truth (SE(3) alignment: the poses are metric, scaled by the camera height and the wheel odometry)"
+"$bin/kuupvo-eval" --ref "$sequence/groundtruth.txt" --est "$demo/estimate.tum" --format tum --align se3 \
     --json "$demo/eval.json" --plot "$demo/trajectory.png"
 echo "demo: wrote $demo/estimate.tum, $demo/eval.json and the plot $demo/trajectory.png"
