@@ -1,6 +1,11 @@
 #include "common/text_file.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 
 namespace kuupvo {
 
@@ -9,6 +14,22 @@ Status write_text_file(const std::string& file, const std::string& text) {
     out << text;
     out.close();
     if (!out) return make_error("cannot write " + file);
+    return {};
+}
+
+Status check_writable(const std::string& file) {
+    namespace fs = std::filesystem;
+    std::error_code error;
+    const fs::file_status status = fs::status(file, error);
+    if (fs::exists(status)) {
+        if (fs::is_directory(status)) return make_error("cannot write " + file + ": it is a folder");
+        if (access(file.c_str(), W_OK) != 0) return make_error("cannot write " + file + ": " + std::strerror(errno));
+        return {};
+    }
+    const fs::path folder = fs::path(file).parent_path().empty() ? fs::path(".") : fs::path(file).parent_path();
+    if (!fs::is_directory(folder, error)) return make_error("cannot write " + file + ": no folder " + folder.string());
+    if (access(folder.c_str(), W_OK) != 0)
+        return make_error("cannot write " + file + ": folder " + folder.string() + ": " + std::strerror(errno));
     return {};
 }
 

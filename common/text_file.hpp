@@ -9,4 +9,8 @@ namespace kuupvo {
 /// Writes `text` to `file` as it is (no newline conversion), replacing what was there.
 Status write_text_file(const std::string& file, const std::string& text);
 
+/// Whether write_text_file(file, ...) can succeed: the file is writable, or it does not exist and its folder is.
+/// Checked before a long run whose result goes there, so a mistyped path fails at once instead of at the end.
+Status check_writable(const std::string& file);
+
 }  // namespace kuupvo

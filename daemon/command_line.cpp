@@ -3,9 +3,9 @@
 namespace kuupvo::daemon {
 
 const char* usage() {
-    return "usage: kuupvod [--config FILE] [--print-config] [--lcm-url URL]\n"
+    return "usage: kuupvod [--config FILE] [--print-config] [--lcm-url URL] [--summary-json OUT]\n"
            "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime] [--trajectory OUT]\n"
-           "               [--trajectory-format tum|kitti] [--lcm-url URL] [--no-progress]\n"
+           "               [--trajectory-format tum|kitti] [--lcm-url URL] [--summary-json OUT] [--no-progress]\n"
            "\n"
            "  Without --replay it runs the camera of the config's capture block (capture.kind v4l2 or libcamera)\n"
            "  with the camera block's calibration; a missing or lost camera is retried until it comes back.\n"
@@ -23,6 +23,8 @@ const char* usage() {
            "  --trajectory-format F      tum (default) or kitti\n"
            "  --lcm-url URL              publish on this LCM URL instead of lcm.url (then $LCM_DEFAULT_URL,\n"
            "                             then udpm://239.255.76.67:7667?ttl=0)\n"
+           "  --summary-json OUT         at the end, write the run summary as JSON: frame counts, ms per stage\n"
+           "                             (mean, std, median, p99), latency to publication, CPU, peak RSS\n"
            "  --no-progress              no progress bar even on a terminal\n"
            "  --help                     this text\n";
 }
@@ -47,10 +49,13 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             auto v = value("an LCM URL");
             if (!v) return v.error();
             out.lcm_url = *v;
-        } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory") {
+        } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory" || arg == "--summary-json") {
             auto v = value("a path");
             if (!v) return v.error();
-            (arg == "--config" ? out.config_file : arg == "--replay" ? out.replay_path : out.trajectory_file) = *v;
+            (arg == "--config"         ? out.config_file
+             : arg == "--replay"       ? out.replay_path
+             : arg == "--trajectory"   ? out.trajectory_file
+                                       : out.summary_json_file) = *v;
         } else if (arg == "--pace") {
             auto v = value("fast or realtime");
             if (!v) return v.error();

@@ -23,6 +23,7 @@ struct CommandLine {
     Pace pace = Pace::fast;         ///< Pace::live when there is no replay path
     std::string trajectory_file;    ///< where to write the estimated trajectory; empty: none
     TrajectoryFormat trajectory_format = TrajectoryFormat::tum;
+    std::string summary_json_file;  ///< where to write the run summary as JSON at the end; empty: none
     std::string lcm_url;            ///< overrides lcm.url; empty: the config's
     bool progress = true;           ///< a progress bar when stderr is a terminal
 };

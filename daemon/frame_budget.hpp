@@ -31,12 +31,16 @@ void describe(V& v, LoadSheddingConfig& c) {
 
 struct LoopConfig {
     double budget_ms = 0;   ///< time allowed per frame [ms], [0, 10000]; 0 takes it from the camera rate (1000 / fps)
+    /// threads OpenCV's parallel loops in the VO may use (optical flow, detection, matching), [0, 64]; 0: one per
+    /// core (OpenCV's default), 1: the VO loop's own thread only
+    int threads = 0;
     LoadSheddingConfig load_shedding;
 };
 
 template <class V>
 void describe(V& v, LoopConfig& c) {
     v.field("budget_ms", c.budget_ms, config::Range<double>{0.0, 10000.0});
+    v.field("threads", c.threads, config::Range<int>{0, 64});
     v.section("load_shedding", c.load_shedding);
 }
 

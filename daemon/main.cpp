@@ -11,6 +11,7 @@
 #include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
 #include "common/log.hpp"
+#include "common/text_file.hpp"
 #include "daemon/command_line.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "daemon/run_summary.hpp"
@@ -63,6 +64,10 @@ int main(int argc, char** argv) {
         std::printf("%s\n", daemon::config_to_json(*config).dump(2).c_str());
         return 0;
     }
+    for (const std::string* file : {&command_line->trajectory_file, &command_line->summary_json_file}) {
+        if (file->empty()) continue;
+        if (auto writable = check_writable(*file); !writable) return fail(writable.message());
+    }
     // Before any thread starts, so that every thread inherits the mask and the loop alone takes the signals.
     daemon::block_daemon_signals();
 
@@ -99,6 +104,9 @@ int main(int argc, char** argv) {
         } else {
             log::info("kuupvod", log::str("wrote ", lines, " poses to ", trajectory_file));
         }
+    }
+    if (const std::string& file = command_line->summary_json_file; !file.empty()) {
+        if (auto written = write_text_file(file, summary.to_json().dump(2) + "\n"); !written) code = fail(written.message());
     }
     std::fputs(summary.report().c_str(), stdout);
     return code;

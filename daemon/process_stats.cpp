@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace kuupvo::daemon {
@@ -58,6 +59,18 @@ Result<ProcessUsage> ProcessStats::sample(Timestamp now) {
     last_time_ = now;
     last_cpu_seconds_ = *cpu_seconds;
     return usage;
+}
+
+ProcessTotals process_totals(double wall_seconds) {
+    ProcessTotals totals;
+    totals.wall_seconds = wall_seconds;
+    rusage usage{};
+    if (getrusage(RUSAGE_SELF, &usage) == 0) {
+        const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+        totals.cpu_seconds = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+        totals.peak_rss_bytes = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // Linux counts it in KiB
+    }
+    return totals;
 }
 
 }  // namespace kuupvo::daemon

@@ -30,4 +30,14 @@ private:
     double last_cpu_seconds_ = 0;
 };
 
+/// What the whole process used over a run.
+struct ProcessTotals {
+    double wall_seconds = 0;         ///< the run's duration [s]
+    double cpu_seconds = 0;          ///< user + system CPU time of the process, all threads [s]
+    std::int64_t peak_rss_bytes = 0; ///< the largest resident set the process had [bytes]
+};
+
+/// The process's CPU time and peak resident set so far (getrusage), with the wall time it is measured over.
+ProcessTotals process_totals(double wall_seconds);
+
 }  // namespace kuupvo::daemon

@@ -1,10 +1,49 @@
 #include "daemon/run_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace kuupvo::daemon {
+
+void DurationStats::add(double ms) {
+    if (bins_.empty()) bins_.assign(kBins, 0);
+    const double bin = ms > kSmallestMs ? std::log(ms / kSmallestMs) / std::log(kBinRatio) : 0.0;
+    ++bins_[std::min(kBins - 1, static_cast<std::size_t>(bin))];
+    min_ = count_ == 0 ? ms : std::min(min_, ms);
+    max_ = count_ == 0 ? ms : std::max(max_, ms);
+    ++count_;
+    const double delta = ms - mean_;
+    mean_ += delta / static_cast<double>(count_);
+    m2_ += delta * (ms - mean_);
+}
+
+SampleStats DurationStats::stats() const {
+    SampleStats s;
+    s.count = count_;
+    if (count_ == 0) return s;
+    s.mean = mean_;
+    s.stddev = std::sqrt(m2_ / static_cast<double>(count_));
+    // Nearest rank: the bin holding the k-th smallest sample, k = ceil(p * count), read at its geometric centre.
+    const auto percentile = [&](double p) {
+        const auto k = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_))));
+        std::uint64_t seen = 0;
+        std::size_t bin = 0;
+        for (; bin + 1 < kBins; ++bin) {
+            seen += bins_[bin];
+            if (seen >= k) break;
+        }
+        // The first and last bins are open-ended (everything below 1 us, everything beyond): their extremes.
+        if (bin == 0) return min_;
+        if (bin + 1 == kBins) return max_;
+        const double centre = kSmallestMs * std::pow(kBinRatio, static_cast<double>(bin) + 0.5);
+        return std::clamp(centre, min_, max_);
+    };
+    s.median = percentile(0.5);
+    s.p99 = percentile(0.99);
+    return s;
+}
 
 void RunSummary::add(const vo::Odometry& odometry) {
     ++frames_;
@@ -18,7 +57,7 @@ void RunSummary::add(const vo::Odometry& odometry) {
     resets_ = odometry.reset_counter;
     const vo::StageTimes& t = odometry.times;
     const double values[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
-    for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].push_back(values[i]);
+    for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].add(values[i]);
 }
 
 void RunSummary::set_loop(const LoopCounters& counters, double budget_ms) {
@@ -34,22 +73,6 @@ void RunSummary::set_source(const std::string& name, const capture::FrameSourceC
 void RunSummary::set_scale(const vo::MetricOdometry& last, const std::string& wheel_source) {
     scale_ = last;
     wheel_source_ = wheel_source;
-}
-
-double RunSummary::mean_ms(std::size_t stage) const {
-    const auto& v = stage_ms_[stage];
-    if (v.empty()) return 0;
-    double sum = 0;
-    for (double x : v) sum += x;
-    return sum / static_cast<double>(v.size());
-}
-
-double RunSummary::median_ms(std::size_t stage) const {
-    std::vector<double> v = stage_ms_[stage];
-    if (v.empty()) return 0;
-    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
 }
 
 std::string RunSummary::report() const {
@@ -93,12 +116,71 @@ std::string RunSummary::report() const {
             out << "\n";
         }
     }
-    out << "  ms per frame      mean   median\n";
+    out << "  ms per frame      mean      std   median      p99\n";
     for (std::size_t i = 0; i < 5; ++i) {
-        std::snprintf(line, sizeof line, "    %-14s %7.2f %8.2f\n", kStageNames[i], mean_ms(i), median_ms(i));
+        const SampleStats t = stage_stats(i);
+        std::snprintf(line, sizeof line, "    %-14s %7.2f %8.2f %8.2f %8.2f\n", kStageNames[i], t.mean, t.stddev,
+                      t.median, t.p99);
+        out << line;
+    }
+    const SampleStats latency = latency_stats();
+    if (latency.count > 0) {
+        std::snprintf(line, sizeof line, "  latency           %.2f ms median, %.2f ms p99 (frame to pose publication)\n",
+                      latency.median, latency.p99);
+        out << line;
+    }
+    if (process_.wall_seconds > 0) {
+        std::snprintf(line, sizeof line,
+                      "  process           %.2f s wall, %.2f s CPU (%.0f%% of one core), peak RSS %.1f MiB\n",
+                      process_.wall_seconds, process_.cpu_seconds, 100.0 * process_.cpu_seconds / process_.wall_seconds,
+                      static_cast<double>(process_.peak_rss_bytes) / (1024.0 * 1024.0));
         out << line;
     }
     return out.str();
+}
+
+namespace {
+nlohmann::ordered_json stats_json(const SampleStats& s) {
+    return {{"mean", s.mean}, {"stddev", s.stddev}, {"median", s.median}, {"p99", s.p99}, {"count", s.count}};
+}
+}  // namespace
+
+nlohmann::ordered_json RunSummary::to_json() const {
+    nlohmann::ordered_json j;
+    j["source"] = source_;
+    j["loop"] = {{"captured", loop_.captured},
+                 {"processed", loop_.processed},
+                 {"dropped", loop_.dropped},
+                 {"overruns", loop_.overruns},
+                 {"budget_ms", budget_ms_}};
+    j["frames"] = frames_;
+    j["images_skipped"] = source_counters_.images_skipped;
+    j["tracking"] = {{"tracked", tracked_},
+                     {"lost", lost_},
+                     {"initialising", initialising_},
+                     {"with_pose", with_pose_},
+                     {"keyframes", keyframes_},
+                     {"firewall_resets", resets_}};
+    nlohmann::ordered_json stages;
+    for (std::size_t i = 0; i < 5; ++i) stages[kStageNames[i]] = stats_json(stage_stats(i));
+    j["stage_ms"] = stages;
+    j["latency_ms"] = stats_json(latency_stats());
+    j["process"] = {{"wall_s", process_.wall_seconds},
+                    {"cpu_s", process_.cpu_seconds},
+                    {"cpu_percent_of_one_core",
+                     process_.wall_seconds > 0 ? 100.0 * process_.cpu_seconds / process_.wall_seconds : 0.0},
+                    {"peak_rss_bytes", process_.peak_rss_bytes}};
+    if (scale_) {
+        j["scale"] = {{"metres_per_vo_unit", scale_->metres_per_unit},
+                      {"scale_is_metric", scale_->scale_is_metric},
+                      {"source", std::string(vo::scale_source_name(scale_->source))},
+                      {"relative_sigma", scale_->relative_sigma},
+                      {"wheel_odometry", wheel_source_}};
+        nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
+        for (const auto& [start, end] : slip_episodes_) episodes.push_back({{"start_s", start.seconds()}, {"end_s", end.seconds()}});
+        j["scale"]["slip_episodes"] = episodes;
+    }
+    return j;
 }
 
 }  // namespace kuupvo::daemon

@@ -1,23 +1,53 @@
 #pragma once
-// The summary kuupvod prints at the end of a replay: the loop's frame counts, the VO's tracking counts and the
-// per-stage times.
+// The summary kuupvod prints at the end of a run: the loop's frame counts, the VO's tracking counts, the per-stage
+// times, the latency from frame to pose and the process's CPU and memory; also as JSON (--summary-json) for scripts
+// such as make bench.
 #include <cstdint>
 #include <optional>
 #include <utility>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "capture/frame_source.hpp"
 #include "daemon/frame_budget.hpp"
+#include "daemon/process_stats.hpp"
 #include "vo/pipeline.hpp"
 #include "vo/scale/scale_estimator.hpp"
 
 namespace kuupvo::daemon {
 
+/// Mean, standard deviation, median and 99th percentile of a set of durations; all 0 for none.
+struct SampleStats {
+    double mean = 0, stddev = 0, median = 0, p99 = 0;
+    std::uint64_t count = 0;
+};
+
+/// Durations [ms] summarised in constant memory, as a daemon that runs for days must not keep every frame's: the
+/// mean and (population) standard deviation exactly, the percentiles from a histogram of 1 % wide bins, within
+/// 0.5 % of the nearest-rank value and never outside the smallest and largest sample.
+class DurationStats {
+public:
+    void add(double ms);
+    SampleStats stats() const;
+
+private:
+    static constexpr double kSmallestMs = 1e-3;  ///< the first bin's lower edge; smaller samples land in it
+    static constexpr double kBinRatio = 1.01;
+    static constexpr std::size_t kBins = 1900;   ///< up to 1e-3 * 1.01^1900 ms, about 160 s; larger land in the last
+    std::vector<std::uint32_t> bins_;
+    std::uint64_t count_ = 0;
+    double mean_ = 0, m2_ = 0, min_ = 0, max_ = 0;  ///< Welford's running mean and sum of squared deviations
+};
+
 /// Counts and per-stage times over a run.
 class RunSummary {
 public:
     void add(const vo::Odometry& odometry);
+    /// The time from a frame's capture (live) or its entry into the frame ring (replay) to its pose's publication.
+    void add_latency_ms(double ms) { latency_ms_.add(ms); }
+    void set_process(const ProcessTotals& totals) { process_ = totals; }
     void set_source(const std::string& name, const capture::FrameSourceCounters& counters);
     /// The loop's totals at the end of the run.
     void set_loop(const LoopCounters& counters, double budget_ms);
@@ -32,14 +62,16 @@ public:
     std::uint64_t with_pose() const { return with_pose_; }
     std::uint64_t keyframes() const { return keyframes_; }
     std::uint32_t resets() const { return resets_; }
-    /// Mean and median of one stage over all frames [ms]; stage is an index into kStageNames.
-    double mean_ms(std::size_t stage) const;
-    double median_ms(std::size_t stage) const;
+    /// One stage's times over all frames [ms]; stage is an index into kStageNames.
+    SampleStats stage_stats(std::size_t stage) const { return stage_ms_[stage].stats(); }
+    SampleStats latency_stats() const { return latency_ms_.stats(); }
 
     static constexpr const char* kStageNames[5] = {"preprocess", "features", "matching", "motion", "total"};
 
     /// A readable multi-line report.
     std::string report() const;
+    /// Everything in the report, as JSON with units in the key names.
+    nlohmann::ordered_json to_json() const;
 
 private:
     std::string source_;
@@ -48,7 +80,9 @@ private:
     double budget_ms_ = 0;
     std::uint64_t frames_ = 0, tracked_ = 0, with_pose_ = 0, lost_ = 0, initialising_ = 0, keyframes_ = 0;
     std::uint32_t resets_ = 0;
-    std::vector<double> stage_ms_[5];
+    DurationStats stage_ms_[5];
+    DurationStats latency_ms_;
+    ProcessTotals process_;
     std::optional<vo::MetricOdometry> scale_;
     std::string wheel_source_;
     std::vector<std::pair<Timestamp, Timestamp>> slip_episodes_;

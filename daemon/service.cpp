@@ -4,6 +4,8 @@
 #include <csignal>
 #include <optional>
 
+#include <opencv2/core/utility.hpp>
+
 #include "capture/live/reconnecting_source.hpp"
 #include "common/log.hpp"
 #include "common/progress_bar.hpp"
@@ -47,6 +49,14 @@ std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const Kuu
     return static_cast<std::uint64_t>(calibration.width) * static_cast<std::uint64_t>(calibration.height) * channels;
 }
 
+/// loop.threads for OpenCV's parallel loops; OpenCV's own "default" is a negative count (its 0 means sequential
+/// with some backends only).
+void use_opencv_threads(int threads) {
+    cv::setNumThreads(threads == 0 ? -1 : threads);
+    log::info(kLog, log::str("OpenCV's parallel loops use ", cv::getNumThreads(), " thread(s) (loop.threads ", threads,
+                             ")"));
+}
+
 void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLoop& loop) {
     const std::string& file = command_line.config_file;
     if (file.empty()) {
@@ -74,6 +84,7 @@ void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLo
                                                       : "; these take effect only after a restart: " +
                                                             joined(changes.need_restart)));
     log::set_level(fresh->log.level);
+    if (fresh->loop.threads != running.loop.threads) use_opencv_threads(fresh->loop.threads);
     running = with_live_part(running, *fresh);
 }
 
@@ -125,9 +136,11 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
         log::info(kLog, "metric scale from the camera height (" + std::to_string(config.vo.scale.camera_height_m) +
                             " m)" + (wheels ? " and wheel odometry from " + wheels->name() : " alone: no wheel odometry"));
     }
+    use_opencv_threads(config.loop.threads);
     VoLoop loop(**reader, pipeline, std::move(*budget), config.lcm.status_hz,
                 VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock,
-                VoLoopScale{scale ? &*scale : nullptr, wheels.get()});
+                VoLoopScale{scale ? &*scale : nullptr, wheels.get()},
+                command_line.pace == Pace::live ? LatencyOrigin::capture_time : LatencyOrigin::ring_write);
     static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
     log::info(kLog, log::str(source_name, " ", kPaceNames[static_cast<int>(command_line.pace)],
                              " through the frame ring ", ring_options.name, "; budget ", loop.budget().budget_ms(),
@@ -135,6 +148,7 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
 
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line.progress);
+    const Timestamp loop_started = clock();
     CaptureThread capture(std::move(source), **writer, handoff, command_line.pace, clock);
     while (true) {
         const SignalRequests signals = take_pending_signals();
@@ -164,6 +178,7 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
     summary.set_source(capture.source().name(), capture.source().counters());
     summary.set_loop(loop.budget().counters(), loop.budget().budget_ms());
     if (scale) summary.set_scale(scale->last(), wheels ? wheels->name() : std::string());
+    summary.set_process(process_totals(seconds_between(clock(), loop_started)));
     return handoff.state().end;
 }
 

@@ -12,7 +12,7 @@ std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz); 
 }  // namespace
 
 VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget budget, double status_hz,
-               VoLoopSinks sinks, Clock clock, VoLoopScale scale)
+               VoLoopSinks sinks, Clock clock, VoLoopScale scale, LatencyOrigin latency_origin)
     : ring_(ring),
       pipeline_(pipeline),
       budget_(std::move(budget)),
@@ -20,6 +20,7 @@ VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget b
       sinks_(sinks),
       clock_(std::move(clock)),
       scale_(scale),
+      latency_origin_(latency_origin),
       started_(clock_()),
       period_(started_) {
     // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
@@ -73,14 +74,16 @@ void VoLoop::process(std::uint64_t ring_index) {
     last_inliers_ = odometry.inliers;
     if (odometry.keyframe) last_keyframe_rule_ = std::string(vo::rule_name(odometry.keyframe_rule));
 
+    const Timestamp publish_time = clock_();
     if (sinks_.lcm) {
-        const Timestamp now = clock_();
         const bool metric = scale_.estimator && scale_.estimator->last().scale_is_metric;
-        if (auto sent = sinks_.lcm->publish_pose(pose_report(odometry, now, metric)); !sent) {
+        if (auto sent = sinks_.lcm->publish_pose(pose_report(odometry, publish_time, metric)); !sent) {
             ++publish_failures_;
-            publish_warnings_.warn(now.seconds(), kLog, sent.message());
+            publish_warnings_.warn(publish_time.seconds(), kLog, sent.message());
         }
     }
+    const Timestamp origin = latency_origin_ == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
+    sinks_.summary.add_latency_ms(seconds_between(clock_(), origin) * 1e3);
     if (!ready_sent_) send_ready("first frame processed: ready");
 }
 
@@ -214,7 +217,8 @@ std::string VoLoop::statistics(Timestamp now) const {
                   uptime_s, static_cast<long long>(c.captured), static_cast<long long>(c.processed),
                   static_cast<long long>(c.dropped), static_cast<long long>(c.overruns), budget_.budget_ms(),
                   budget_.shedding_level(), uptime_s > 0 ? static_cast<double>(c.processed) / uptime_s : 0.0,
-                  s.mean_ms(0), s.mean_ms(1), s.mean_ms(2), s.mean_ms(3), s.mean_ms(4),
+                  s.stage_stats(0).mean, s.stage_stats(1).mean, s.stage_stats(2).mean, s.stage_stats(3).mean,
+                  s.stage_stats(4).mean,
                   static_cast<unsigned long long>(s.tracked()), static_cast<unsigned long long>(s.keyframes()),
                   s.resets(), static_cast<unsigned long long>(publish_failures_));
     return line;

@@ -44,13 +44,19 @@ struct VoLoopScale {
     WheelFeed* wheels = nullptr;
 };
 
+/// Where a frame's latency (to its pose's publication) is counted from.
+enum class LatencyOrigin {
+    ring_write,    ///< when the capture thread wrote it into the ring: replay, whose stamps are the dataset's clock
+    capture_time,  ///< its exposure: a live camera, whose stamps are CLOCK_MONOTONIC as the loop's clock is
+};
+
 class VoLoop {
 public:
     using Clock = std::function<Timestamp()>;
 
     /// `ring` is read from its first frame on (ring index 0); `status_hz` is lcm.status_hz.
     VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget budget, double status_hz, VoLoopSinks sinks,
-           Clock clock, VoLoopScale scale = {});
+           Clock clock, VoLoopScale scale = {}, LatencyOrigin latency_origin = LatencyOrigin::ring_write);
 
     /// What the capture thread last said: the camera link for the state, a reconnection to reset tracking at.
     void update_capture(const CaptureState& capture);
@@ -95,6 +101,7 @@ private:
     VoLoopSinks sinks_;
     Clock clock_;
     VoLoopScale scale_;
+    LatencyOrigin latency_origin_;
 
     Frame frame_;                          ///< reused for every read
     std::uint64_t frames_consumed_ = 0;

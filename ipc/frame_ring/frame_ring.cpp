@@ -171,6 +171,7 @@ Status FrameRingWriter::write(const Frame& frame, std::int64_t now_ns) {
     s.ring_index = index;
     s.frame_sequence = frame.sequence;
     s.capture_time_ns = frame.capture_time.ns;
+    s.written_time_ns = now_ns;
     s.width = image.cols;
     s.height = image.rows;
     s.cv_type = image.type();
@@ -249,6 +250,7 @@ FrameRingReader::Read FrameRingReader::read_newest(Frame& out, std::uint64_t* sk
         const int width = s.width, height = s.height, type = s.cv_type, step = s.step;
         const std::uint64_t sequence = s.frame_sequence;
         const std::int64_t capture_ns = s.capture_time_ns;
+        const std::int64_t written_ns = s.written_time_ns;
         char source[kFrameRingSourceNameSize];
         std::memcpy(source, s.source, sizeof source);
         const bool plausible = ring_index == index && width > 0 && height > 0 && step > 0 &&
@@ -269,6 +271,7 @@ FrameRingReader::Read FrameRingReader::read_newest(Frame& out, std::uint64_t* sk
         cv::swap(out.image, scratch_);
         out.sequence = sequence;
         out.capture_time = Timestamp{capture_ns};
+        out.written_time = Timestamp{written_ns};
         source[kFrameRingSourceNameSize - 1] = '\0';
         out.source = source;
         return Read::frame;

@@ -59,7 +59,8 @@ public:
     /// generation change); one of another geometry is replaced.
     static Result<std::unique_ptr<FrameRingWriter>> create(const FrameRingOptions& options, std::int64_t now_ns);
 
-    /// Copies the frame into the next slot. Fails (and writes nothing) when the image does not fit a slot.
+    /// Copies the frame into the next slot, stamped `now_ns` as its written time. Fails (and writes nothing) when the
+    /// image does not fit a slot.
     Status write(const Frame& frame, std::int64_t now_ns);
     /// A sign of life while no frame arrives (the camera is gone), so readers can tell that from a dead writer.
     void heartbeat(std::int64_t now_ns);

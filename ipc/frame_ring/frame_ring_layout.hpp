@@ -9,7 +9,7 @@
 namespace kuupvo::ipc {
 
 inline constexpr std::uint64_t kFrameRingMagic = 0x4752'4f56'5055'554bULL;  // "KUUPVORG" little-endian
-inline constexpr std::uint32_t kFrameRingVersion = 1;
+inline constexpr std::uint32_t kFrameRingVersion = 2;
 inline constexpr std::size_t kFrameRingSourceNameSize = 64;
 
 struct alignas(64) FrameRingHeader {
@@ -29,6 +29,7 @@ struct alignas(64) FrameRingSlotHeader {
     std::uint64_t ring_index;            ///< which frame of this generation the slot holds
     std::uint64_t frame_sequence;        ///< Frame::sequence
     std::int64_t capture_time_ns;        ///< Frame::capture_time
+    std::int64_t written_time_ns;        ///< writer's CLOCK_MONOTONIC when it wrote the slot (Frame::written_time)
     std::int32_t width;
     std::int32_t height;
     std::int32_t cv_type;                ///< OpenCV type, CV_8UC1 or CV_8UC3

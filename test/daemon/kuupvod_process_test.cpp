@@ -393,3 +393,46 @@ TEST_CASE("kuupvod: without --replay, capture.kind replay or a calibration of an
     CHECK(run(other_size) == "kuupvod: capture.width x capture.height (640x480) differs from camera.width x "
                              "camera.height (1280x720): the calibration must be of the mode the camera runs\n");
 }
+
+TEST_CASE("kuupvod: --summary-json writes the run's counts, stage times, latency and process totals; an unwritable "
+          "output path fails before the run" * doctest::skip(!kHaveKitti)) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("summaryjson");
+    const std::string config = write_config(dir, ring, "memq://", {{"loop", {{"threads", 1}}}});
+    const std::string kitti = kuupvo::test::data_path("kitti-mini-straight");
+
+    ChildProcess refused({built_program("kuupvod"), "--config", config, "--replay", kitti, "--summary-json",
+                          dir.file("missing-folder/summary.json")},
+                         dir.file("refused.out"), dir.file("refused.err"));
+    const auto refused_code = refused.wait_exit(60.0);
+    REQUIRE(refused_code.has_value());
+    CHECK(*refused_code == 1);
+    const std::string why = read_text(dir.file("refused.err"));
+    CHECK_MESSAGE(why.find("cannot write " + dir.file("missing-folder/summary.json") + ": no folder") !=
+                      std::string::npos,
+                  why);
+    CHECK_FALSE(ring.exists());
+
+    ChildProcess kuupvod({built_program("kuupvod"), "--config", config, "--replay", kitti, "--no-progress",
+                          "--summary-json", dir.file("summary.json")},
+                         dir.file("stdout"), dir.file("stderr"));
+    const auto code = kuupvod.wait_exit(300.0);
+    REQUIRE(code.has_value());
+    CHECK(*code == 0);
+    const std::string err = read_text(dir.file("stderr"));
+    CHECK_MESSAGE(err.find("OpenCV's parallel loops use 1 thread(s) (loop.threads 1)") != std::string::npos, err);
+    const auto summary = nlohmann::json::parse(read_text(dir.file("summary.json")));
+    CHECK(summary["frames"] == kKittiFrames);
+    CHECK(summary["loop"]["processed"] == kKittiFrames);
+    CHECK(summary["loop"]["dropped"] == 0);  // fast pace waits for the VO
+    CHECK(summary["tracking"]["with_pose"].get<int>() >= kKittiFrames - 1);
+    CHECK(summary["latency_ms"]["count"] == kKittiFrames);
+    const double total_mean = summary["stage_ms"]["total"]["mean"].get<double>();
+    CHECK(total_mean > 0);
+    CHECK(summary["stage_ms"]["total"]["p99"].get<double>() >= summary["stage_ms"]["total"]["median"].get<double>());
+    // A frame's latency covers its processing, so the mean latency is at least the mean total.
+    CHECK(summary["latency_ms"]["mean"].get<double>() >= total_mean);
+    CHECK(summary["process"]["cpu_s"].get<double>() > 0);
+    CHECK(summary["process"]["peak_rss_bytes"].get<long>() > 10 << 20);
+    CHECK(read_text(dir.file("stdout")).find("kuupvod replay summary") != std::string::npos);
+}

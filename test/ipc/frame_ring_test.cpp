@@ -59,7 +59,8 @@ TEST_CASE("frame ring: frames go through whole, newest first, with skips counted
 
     Frame out;
     CHECK((*reader)->read_newest(out) == FrameRingReader::Read::no_new);
-    for (std::uint64_t n = 0; n < 3; ++n) REQUIRE((*writer)->write(pattern_frame(n), 0).ok());
+    for (std::uint64_t n = 0; n < 3; ++n)
+        REQUIRE((*writer)->write(pattern_frame(n), 1000 + static_cast<std::int64_t>(n)).ok());
     std::uint64_t skipped = 99;
     REQUIRE((*reader)->read_newest(out, &skipped) == FrameRingReader::Read::frame);
     CHECK(out.sequence == 2);
@@ -67,6 +68,7 @@ TEST_CASE("frame ring: frames go through whole, newest first, with skips counted
     CHECK(out.source == "test");
     CHECK(out.image.size() == cv::Size(64, 48));
     CHECK(matches_pattern(out));
+    CHECK(out.written_time.ns == 1002);  // the writer's clock when it wrote the slot, for the loop's latency
     CHECK((*reader)->read_newest(out) == FrameRingReader::Read::no_new);
     REQUIRE((*writer)->write(pattern_frame(3), 0).ok());
     REQUIRE((*reader)->read_newest(out, &skipped) == FrameRingReader::Read::frame);
