@@ -1,5 +1,6 @@
 #include "daemon/loop_status.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace kuupvo::daemon {
@@ -21,6 +22,26 @@ ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time
     report.inlier_count = odometry.inliers;
     report.quality = static_cast<float>(odometry.quality);
     return report;
+}
+
+ipc::ScaleStatus scale_status(const vo::MetricOdometry& metric) {
+    ipc::ScaleStatus status;
+    status.scale_is_metric = metric.scale_is_metric;
+    status.metres_per_vo_unit = metric.metres_per_unit;
+    status.relative_sigma = static_cast<float>(std::min(metric.relative_sigma, 1e30));
+    switch (metric.source) {
+        case vo::ScaleSource::none: status.source = ipc::ScaleSource::none; break;
+        case vo::ScaleSource::camera_height: status.source = ipc::ScaleSource::camera_height; break;
+        case vo::ScaleSource::wheels: status.source = ipc::ScaleSource::wheels; break;
+        case vo::ScaleSource::fused: status.source = ipc::ScaleSource::fused; break;
+    }
+    status.height_measurements = metric.height_measurements;
+    status.wheel_measurements = metric.wheel_measurements;
+    status.held_s = static_cast<float>(metric.held_s);
+    status.slip_known = metric.slip.known;
+    status.slip_ratio = static_cast<float>(metric.slip.ratio);
+    status.slipping = metric.slip.slipping;
+    return status;
 }
 
 ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, capture::CameraLink link) {
@@ -58,6 +79,27 @@ void StatusPeriod::restart(Timestamp now) {
     for (double& sum : sum_ms_) sum = 0;
 }
 
+namespace {
+// Keyframes come several times a second while the rover drives: a scale held longer than this is worth a mention.
+constexpr float kMentionHeldAfterS = 1.0f;
+
+std::string scale_text(const ipc::ScaleStatus& scale) {
+    static constexpr const char* kSourceNames[] = {"none", "camera height", "wheels", "fused"};
+    if (scale.source == ipc::ScaleSource::none) return "";
+    char text[160];
+    const bool sigma_known = scale.relative_sigma < 1e29f;
+    int n = std::snprintf(text, sizeof text, "; scale %.4g m/unit", scale.metres_per_vo_unit);
+    if (sigma_known) n += std::snprintf(text + n, sizeof text - n, " +-%.1f %%", 100.0 * scale.relative_sigma);
+    n += std::snprintf(text + n, sizeof text - n, " %s, %s", kSourceNames[static_cast<int>(scale.source)],
+                       scale.scale_is_metric ? "metric" : "not metric yet");
+    if (scale.held_s >= kMentionHeldAfterS)
+        n += std::snprintf(text + n, sizeof text - n, ", held %.1f s", static_cast<double>(scale.held_s));
+    if (scale.slipping)
+        std::snprintf(text + n, sizeof text - n, "; slipping %.0f %%", 100.0 * static_cast<double>(scale.slip_ratio));
+    return text;
+}
+}  // namespace
+
 std::string status_line(const ipc::StatusReport& report, double fps) {
     static constexpr const char* kStateNames[] = {"starting", "initialising", "tracking",
                                                   "lost",     "camera lost",  "stopping"};
@@ -69,7 +111,7 @@ std::string status_line(const ipc::StatusReport& report, double fps) {
                   static_cast<long long>(report.frames_processed), static_cast<long long>(report.frames_dropped),
                   static_cast<long long>(report.overruns), static_cast<double>(report.loop_budget_ms),
                   static_cast<double>(report.stage_ms.total), report.load_shedding_level);
-    return line;
+    return line + scale_text(report.scale);
 }
 
 }  // namespace kuupvo::daemon

@@ -9,12 +9,16 @@
 #include "common/timestamp.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "vo/pipeline.hpp"
+#include "vo/scale/scale_estimator.hpp"
 
 namespace kuupvo::daemon {
 
 /// The pose message of one processed frame; `scale_is_metric` says whether its pose is in metres (the scale
 /// estimator is confident) or in the VO's own unit.
 ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time, bool scale_is_metric = false);
+
+/// The estimator's scale and slip of the last frame as VO_STATUS carries them.
+ipc::ScaleStatus scale_status(const vo::MetricOdometry& metric);
 
 /// starting until the first frame is processed, camera_lost while a live source has no camera, otherwise the VO's
 /// tracking state of the last frame. The loop itself says stopping in its last report.
@@ -39,7 +43,9 @@ private:
     double sum_ms_[5] = {0, 0, 0, 0, 0};  ///< preprocess, features, matching, motion, total
 };
 
-/// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame; shedding 0"
+/// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame; shedding 0",
+/// and once there is a scale "; scale 0.0408 m/unit +-0.9 % fused, metric", with ", held 3.2 s" through a turn or
+/// a stop and "; slipping 52 %" in a slip episode.
 std::string status_line(const ipc::StatusReport& report, double fps);
 
 }  // namespace kuupvo::daemon

@@ -172,6 +172,7 @@ void VoLoop::publish_status(Timestamp now, ipc::DaemonState state) {
         report.cpu_percent = static_cast<float>(usage->cpu_percent);
         report.rss_bytes = usage->rss_bytes;
     }
+    if (scale_.estimator) report.scale = scale_status(scale_.estimator->last());
     report.message = status_line(report, period_.fps(now));
     if (state == ipc::DaemonState::camera_lost && !capture_.link.detail.empty())
         report.message += "; camera: " + capture_.link.detail;

@@ -13,6 +13,10 @@ static_assert(static_cast<std::int8_t>(DaemonState::tracking) == kuupvo::status_
 static_assert(static_cast<std::int8_t>(DaemonState::lost) == kuupvo::status_t::STATE_LOST);
 static_assert(static_cast<std::int8_t>(DaemonState::camera_lost) == kuupvo::status_t::STATE_CAMERA_LOST);
 static_assert(static_cast<std::int8_t>(DaemonState::stopping) == kuupvo::status_t::STATE_STOPPING);
+static_assert(static_cast<std::int8_t>(ScaleSource::none) == kuupvo::status_t::SCALE_SOURCE_NONE);
+static_assert(static_cast<std::int8_t>(ScaleSource::camera_height) == kuupvo::status_t::SCALE_SOURCE_CAMERA_HEIGHT);
+static_assert(static_cast<std::int8_t>(ScaleSource::wheels) == kuupvo::status_t::SCALE_SOURCE_WHEELS);
+static_assert(static_cast<std::int8_t>(ScaleSource::fused) == kuupvo::status_t::SCALE_SOURCE_FUSED);
 
 std::string resolve_lcm_url(const std::string& configured) {
     if (!configured.empty()) return configured;
@@ -76,6 +80,17 @@ kuupvo::status_t to_lcm(const StatusReport& report) {
     message.cpu_percent = report.cpu_percent;
     message.rss_bytes = report.rss_bytes;
     message.message = report.message;
+    const ScaleStatus& scale = report.scale;
+    message.scale_is_metric = scale.scale_is_metric;
+    message.metres_per_vo_unit = scale.metres_per_vo_unit;
+    message.scale_relative_sigma = scale.relative_sigma;
+    message.scale_source = static_cast<std::int8_t>(scale.source);
+    message.scale_height_measurements = scale.height_measurements;
+    message.scale_wheel_measurements = scale.wheel_measurements;
+    message.scale_held_s = scale.held_s;
+    message.slip_known = scale.slip_known;
+    message.slip_ratio = scale.slip_ratio;
+    message.slipping = scale.slipping;
     return message;
 }
 

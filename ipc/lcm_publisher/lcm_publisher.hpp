@@ -114,6 +114,23 @@ struct StageTimesMs {
     float total = 0;
 };
 
+/// Values match kuupvo.status_t's SCALE_SOURCE_ constants.
+enum class ScaleSource : std::int8_t { none = 0, camera_height = 1, wheels = 2, fused = 3 };
+
+/// The metric scale and wheel slip of the last processed frame, as VO_STATUS carries them.
+struct ScaleStatus {
+    bool scale_is_metric = false;
+    double metres_per_vo_unit = 1;       ///< [m per VO unit]
+    float relative_sigma = 1e30f;        ///< 1-sigma, relative; 1e30 while unknown
+    ScaleSource source = ScaleSource::none;
+    int height_measurements = 0;
+    int wheel_measurements = 0;
+    float held_s = 0;                    ///< capture time since the last measuring keyframe [s]
+    bool slip_known = false;
+    float slip_ratio = 0;                ///< 0 .. 1
+    bool slipping = false;
+};
+
 struct StatusReport {
     Timestamp publish_time;              ///< CLOCK_MONOTONIC at publication
     DaemonState state = DaemonState::starting;
@@ -131,6 +148,7 @@ struct StatusReport {
     float cpu_percent = 0;               ///< % of one core
     std::int64_t rss_bytes = 0;
     std::string message;
+    ScaleStatus scale;                   ///< the defaults while vo.scale is off
 };
 
 /// Wheel slip for one processed frame (kuupvo.slip_t's fields).

@@ -69,11 +69,13 @@ void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
     KeyframeRecord record{odometry.capture_time, odometry.T_w_c, wheels_.distance_at(odometry.capture_time),
                           slip_since_keyframe_};
     slip_since_keyframe_ = false;
+    const std::size_t measurements_before = ground_heights_.size() + wheel_scales_.size();
     if (config_.height.enabled) {
         if (const auto plane = ground_.fit(odometry.keyframe_points_c))
             ground_heights_.push_back(plane->height / config_.camera_height_m);
     }
     if (config_.wheels.enabled) measure_wheels(record);
+    if (ground_heights_.size() + wheel_scales_.size() > measurements_before) last_measured_ = odometry.capture_time;
     keyframes_.push_back(record);
     keep_newest(keyframes_, kMaxKeyframeRecords);
     const auto window = static_cast<std::size_t>(config_.fusion.window_keyframes);
@@ -145,6 +147,7 @@ const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {
     integrate(odometry);
     out_.metres_per_unit = scale_.value_or(1.0);
     out_.relative_sigma = relative_sigma_;
+    out_.held_s = last_measured_ ? seconds_between(odometry.capture_time, *last_measured_) : 0.0;
     out_.scale_is_metric = config_.enabled && scale_ && relative_sigma_ <= config_.fusion.metric_below;
 
     if (config_.enabled && config_.slip.enabled && tracked && !wheels_.empty()) {

@@ -47,6 +47,9 @@ struct MetricOdometry {
     ScaleSource source = ScaleSource::none;
     int height_measurements = 0;     ///< inliers of the camera-height window
     int wheel_measurements = 0;      ///< inliers of the wheel window
+    double held_s = 0;               ///< capture time since the newest keyframe that measured the scale [s]: how
+                                     ///< long the scale in use has been held (through turns, stops, resets); 0
+                                     ///< before any measurement
     SlipEstimate slip;
 };
 
@@ -90,6 +93,7 @@ private:
     bool slip_since_keyframe_ = false;
 
     std::optional<double> scale_;        // m per VO unit, once any source gave one
+    std::optional<Timestamp> last_measured_;  // the newest keyframe that added a measurement
     double relative_sigma_ = std::numeric_limits<double>::infinity();
     std::optional<Eigen::Vector3d> last_vo_position_;  // of the last frame with a pose
     Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();  // committed at known scales
