@@ -53,6 +53,16 @@ StatusReport sample_status() {
     report.cpu_percent = 87.5f;
     report.rss_bytes = 123456789;
     report.message = "tracking at 18.8 fps";
+    report.scale.scale_is_metric = true;
+    report.scale.metres_per_vo_unit = 0.0408;
+    report.scale.relative_sigma = 0.0095f;
+    report.scale.source = kuupvo::ipc::ScaleSource::fused;
+    report.scale.height_measurements = 10;
+    report.scale.wheel_measurements = 8;
+    report.scale.held_s = 3.25f;
+    report.scale.slip_known = true;
+    report.scale.slip_ratio = 0.52f;
+    report.scale.slipping = true;
     return report;
 }
 
@@ -117,6 +127,11 @@ std::string compare_received(const Receiver& r, const PoseReport& pose, const St
         s.load_shedding_level != 1 || s.cpu_percent != 87.5f || s.rss_bytes != 123456789 ||
         s.message != status.message)
         return "status details";
+    if (!s.scale_is_metric || s.metres_per_vo_unit != 0.0408 || s.scale_relative_sigma != 0.0095f ||
+        s.scale_source != kuupvo::status_t::SCALE_SOURCE_FUSED || s.scale_height_measurements != 10 ||
+        s.scale_wheel_measurements != 8 || s.scale_held_s != 3.25f)
+        return "status scale";
+    if (!s.slip_known || s.slip_ratio != 0.52f || !s.slipping) return "status slip";
     return "";
 }
 

@@ -5,6 +5,7 @@
 // noise, a 2 % encoder bias and its slip episodes. Cheap: no image is rendered.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -27,6 +28,8 @@ struct SimulatedRun {
     std::vector<Episode> true_slips, detected_slips;
     vo::MetricOdometry last;
     bool metric_at_end = false;
+    double longest_held_s = 0;        ///< the longest the scale went without a new measurement
+    double longest_held_driving_s = 0;  ///< the same, counted only at frames while the rover drives straight
 };
 
 synth::SynthParams drive_params(int frames) {
@@ -114,6 +117,9 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
             }
         }
         const vo::MetricOdometry& metric = estimator.update(odometry);
+        run.longest_held_s = std::max(run.longest_held_s, metric.held_s);
+        if (!turning && frames_since_keyframe == 0)
+            run.longest_held_driving_s = std::max(run.longest_held_driving_s, metric.held_s);
         run.estimate.poses.push_back(metric.T_w_c);
         run.estimate.stamps.push_back(stamp);
         if (metric.slip.slipping) {
@@ -175,4 +181,14 @@ TEST_CASE("scale estimator: the camera height alone on a simulated square drive:
     CHECK(run.last.source == vo::ScaleSource::camera_height);
     CHECK(run.last.scale_is_metric);
     CHECK(run.detected_slips.empty());
+}
+
+TEST_CASE("scale estimator: the scale is held through the in-place turns, and measured again at every keyframe "
+          "once the rover drives on") {
+    const SimulatedRun run = simulate(drive_params(1200), false);
+    // kuupvo-synth turns 90 degrees at 20 deg/s: 4.5 s without a keyframe.
+    MESSAGE("longest held " << run.longest_held_s << " s, " << run.longest_held_driving_s << " s at keyframes");
+    CHECK(run.longest_held_s >= 4.0);
+    // At keyframes while driving the ground plane measures: the scale is fresh again.
+    CHECK(run.longest_held_driving_s <= 0.5);  // a keyframe whose plane fit failed now and then
 }
