@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Prints the poses kuupvod publishes on VO_POSE (kuupvo.pose_t), one line each; an example LCM consumer.
+"""Prints the poses kuupvod publishes on VO_POSE (kuupvo.pose_t), one line each, and its VO_STATUS (kuupvo.status_t)
+with the metric scale and wheel slip; an example LCM consumer.
 
 Needs the LCM Python module: Debian 12 has no python3-lcm package, but the PyPI package works:
     pip install lcm
 and the generated kuupvo types, found by `make` in build/share/python (or set PYTHONPATH to the folder holding kuupvo/).
 
-    tools/spy/print_poses.py [--channel VO_POSE] [--lcm-url URL]   # URL default: $LCM_DEFAULT_URL, else LCM's own
+    tools/spy/print_poses.py [--channel VO_POSE] [--status-channel VO_STATUS] [--lcm-url URL]
+    # URL default: $LCM_DEFAULT_URL, else LCM's own; --status-channel "": poses only
 """
 import argparse
 import math
@@ -24,11 +26,13 @@ try:
 except ImportError:
     sys.exit("print_poses.py: the lcm module is missing (Debian 12: pip install lcm)")
 try:
-    from kuupvo import pose_t
+    from kuupvo import pose_t, status_t
 except ImportError:
     sys.exit("print_poses.py: the generated kuupvo types are missing: run 'make' or set PYTHONPATH")
 
 STATES = {pose_t.STATE_INITIALISING: "initialising", pose_t.STATE_TRACKING: "tracking", pose_t.STATE_LOST: "lost"}
+SCALE_SOURCES = {status_t.SCALE_SOURCE_NONE: "none", status_t.SCALE_SOURCE_CAMERA_HEIGHT: "camera height",
+                 status_t.SCALE_SOURCE_WHEELS: "wheels", status_t.SCALE_SOURCE_FUSED: "fused"}
 
 
 def yaw_pitch_roll_deg(w, x, y, z):
@@ -49,11 +53,22 @@ def on_pose(channel, data):
           f"quality={m.quality:.2f}{' keyframe' if m.is_keyframe else ''} resets={m.reset_counter}", flush=True)
 
 
+def on_status(channel, data):
+    m = status_t.decode(data)
+    sigma = f"{100 * m.scale_relative_sigma:.1f} %" if m.scale_relative_sigma < 1e29 else "unknown"
+    slip = f"{100 * m.slip_ratio:.0f} %{' SLIPPING' if m.slipping else ''}" if m.slip_known else "unknown"
+    metric = "metric" if m.scale_is_metric else "not metric"
+    print(f"{channel} {m.message}\n  scale {m.metres_per_vo_unit:.5g} m per VO unit ({metric}, sigma {sigma}, "
+          f"{SCALE_SOURCES.get(m.scale_source, '?')}: {m.scale_height_measurements} height + "
+          f"{m.scale_wheel_measurements} wheel measurements, held {m.scale_held_s:.1f} s); slip {slip}", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--channel", default="VO_POSE")
+    parser.add_argument("--status-channel", default="VO_STATUS", help="kuupvo.status_t channel ('': none)")
     parser.add_argument("--lcm-url", default=None, help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
-    parser.add_argument("--count", type=int, default=0, help="stop after this many messages (0: never)")
+    parser.add_argument("--count", type=int, default=0, help="stop after this many poses (0: never)")
     args = parser.parse_args()
     lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
     received = [0]
@@ -63,6 +78,8 @@ def main():
         received[0] += 1
 
     lc.subscribe(args.channel, handler)
+    if args.status_channel:
+        lc.subscribe(args.status_channel, on_status)
     try:
         while args.count == 0 or received[0] < args.count:
             lc.handle()
