@@ -145,9 +145,10 @@ test: all
 demo: all
 	tools/demo/run-demo.sh $(BUILD)
 
-# The full accuracy runs (synthetic drives, 2000 frames each, and the real data): a report, not a test.
+# The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale": the VO with
+# Sim(3) alignment, the metric scale with SE(3)): a report, not a test.
 accuracy: all
-	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) tools/accuracy/run-accuracy.sh $(BUILD)
+	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) PARTS="$(PARTS)" tools/accuracy/run-accuracy.sh $(BUILD)
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
@@ -184,6 +185,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= PARTS=vo|scale] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

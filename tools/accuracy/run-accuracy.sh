@@ -2,9 +2,14 @@
 # make accuracy: the full accuracy runs of the VO (issue targets: a pose for 98 % of the frames, ATE RMSE under 1 %
 # of the path, Sim(3) alignment). Renders each synthetic drive once into $BUILD/accuracy/<name> (kept), replays it
 # through kuupvod, measures it with kuupvo-eval, and writes $BUILD/accuracy/report.md with one line per run.
-# Also runs kitti-mini-straight and euroc-v101-micro when ../shared/data (or $KUUPVO_DATA) has them.
-#   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, e.g. for a quick look:
-#   make accuracy FRAMES=300 WIDTH=640 HEIGHT=360
+# Also runs kitti-mini-straight when ../shared/data (or $KUUPVO_DATA) has it.
+# Then the metric scale (issue 9): the fisheye sun drives replayed with wheels and camera height, and with the camera
+# height alone (wheel_odometry.source none), measured with SE(3) alignment only (bounds: ATE 2 % and 4 % of the path),
+# the Sim(3) scale factor that would still be missing, and the slip episodes found against kuupvo-synth's truth
+# (within 1 s); kitti-mini-straight's scale error from the camera height (within 5 %).
+#   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, PARTS ("vo scale")
+#   picks the tables, e.g. for a quick look at the scale alone:
+#   make accuracy FRAMES=300 WIDTH=640 HEIGHT=360 PARTS=scale
 set -eu
 build="${1:-build}"
 bin="$build/bin"
@@ -13,14 +18,16 @@ frames="${FRAMES:-2000}"
 width="${WIDTH:-1280}"
 height="${HEIGHT:-720}"
 front_ends="${FRONT_ENDS:-klt orb}"
+parts="${PARTS:-vo scale}"
+# The issue's wheel odometry: 5 % noise per frame (kuupvo-synth's default 2 % encoder bias and 10 % of the time in
+# slip episodes stay). It changes only wheel_odometry.txt; a sequence rendered without it is rendered again.
+wheel_noise=0.05
+here="$(dirname "$0")"
 data="${KUUPVO_DATA:-../shared/data}"
 mkdir -p "$out"
 report="$out/report.md"
 {
     echo "# kuupvo accuracy ($(date -u +%Y-%m-%d), $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'))"
-    echo
-    echo "| run | front-end | frames | with pose | coverage | path [m] | ATE RMSE [m] | ATE / path | in-place turns: worst error [deg] |"
-    echo "|---|---|---|---|---|---|---|---|---|"
 } > "$report"
 
 # One line of the report from kuupvo-eval's JSON, with the in-place turns measured on the TUM files: runs of
@@ -102,26 +109,97 @@ run_one() { # name sequence_dir front_end [config]
     fi
 }
 
-for trajectory in square figure8; do
-    for model in fisheye pinhole; do
-        for lighting in sun ceiling; do
-            # A pinhole cannot see 160 degrees: it gets a 100 degree lens, the widest that stays well conditioned.
-            fov=160
-            [ "$model" = pinhole ] && fov=100
-            name="$trajectory-$model-$lighting-${width}x$height-$frames"
-            sequence="$out/$name"
-            if [ ! -f "$sequence/params.json" ]; then
-                echo "accuracy: rendering $name"
-                rm -rf "$sequence"
-                "$bin/kuupvo-synth" --trajectory "$trajectory" --model "$model" --lighting "$lighting" --fov "$fov" \
-                    --frames "$frames" --width "$width" --height "$height" --out "$sequence" > /dev/null
-            fi
-            for front_end in $front_ends; do run_one "$name" "$sequence" "$front_end"; done
+render() { # trajectory model lighting: renders the sequence once, prints its folder
+    trajectory="$1"; model="$2"; lighting="$3"
+    # A pinhole cannot see 160 degrees: it gets a 100 degree lens, the widest that stays well conditioned.
+    fov=160
+    [ "$model" = pinhole ] && fov=100
+    sequence="$out/$trajectory-$model-$lighting-${width}x$height-$frames"
+    if ! grep -q "\"slip_sigma\": $wheel_noise" "$sequence/params.json" 2> /dev/null; then
+        echo "accuracy: rendering $(basename "$sequence")" >&2
+        rm -rf "$sequence"
+        "$bin/kuupvo-synth" --trajectory "$trajectory" --model "$model" --lighting "$lighting" --fov "$fov" \
+            --frames "$frames" --width "$width" --height "$height" --set "wheel_odometry.slip_sigma=$wheel_noise" \
+            --out "$sequence" > /dev/null
+    fi
+    echo "$sequence"
+}
+
+# One line of the scale table: the sequence replayed with the config (or the defaults) and, for "height", the wheel
+# data left out; SE(3) and Sim(3) evaluations; the true slip episodes when the sequence has them.
+run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_percent|- [config]
+    name="$1"; sequence="$2"; sources="$3"; ate_bound="$4"; scale_bound="$5"; config="${6:-}"
+    dir="$out/scale-$name-$sources"
+    mkdir -p "$dir"
+    # Offline: no LCM, and a frame ring of its own, so that a kuupvod running beside it does not get in the way.
+    /usr/bin/python3 - "$config" "$sources" "/kuupvo-accuracy-$$" > "$dir/config.json" <<'PY'
+import json, sys
+config = json.load(open(sys.argv[1])) if sys.argv[1] else {}
+if sys.argv[2] == "height":
+    config["wheel_odometry"] = {"source": "none"}
+config.setdefault("lcm", {})["enabled"] = False
+config.setdefault("frame_ring", {})["name"] = sys.argv[3]
+print(json.dumps(config, indent=2))
+PY
+    echo "accuracy: scale, $name, $sources"
+    "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
+        --summary-json "$dir/summary.json" > "$dir/summary.txt" 2> "$dir/log.txt"
+    reference="$sequence/groundtruth.txt"
+    [ -f "$reference" ] || reference="$sequence/groundtruth.tum"
+    slips="$sequence/slip_episodes.txt"
+    [ "$sources" = wheels ] && [ -f "$slips" ] || slips=-
+    label="wheels + camera height"
+    [ "$sources" = height ] && label="camera height"
+    for align in se3 sim3; do
+        if ! "$bin/kuupvo-eval" --ref "$reference" --est "$dir/estimate.tum" --format tum --align "$align" \
+                --json "$dir/eval-$align.json" > "$dir/eval-$align.txt" 2>&1; then
+            echo "| $name | $label | no evaluation: $(tail -1 "$dir/eval-$align.txt") | | | | | | | |" >> "$scale_report"
+            return
+        fi
+    done
+    /usr/bin/python3 "$here/scale_line.py" "$name" "$label" "$dir/eval-se3.json" "$dir/eval-sim3.json" \
+        "$dir/summary.json" "$slips" "$ate_bound" "$scale_bound" >> "$scale_report"
+}
+
+case " $parts " in *" vo "*)
+    {
+        echo
+        echo "| run | front-end | frames | with pose | coverage | path [m] | ATE RMSE [m] | ATE / path | in-place turns: worst error [deg] |"
+        echo "|---|---|---|---|---|---|---|---|---|"
+    } >> "$report"
+    for trajectory in square figure8; do
+        for model in fisheye pinhole; do
+            for lighting in sun ceiling; do
+                sequence="$(render "$trajectory" "$model" "$lighting")"
+                for front_end in $front_ends; do run_one "$(basename "$sequence")" "$sequence" "$front_end"; done
+            done
         done
     done
-done
-if [ -d "$data/kitti-mini-straight" ]; then
-    run_one kitti-mini-straight "$data/kitti-mini-straight" orb config/kitti.json
-fi
+    if [ -d "$data/kitti-mini-straight" ]; then
+        run_one kitti-mini-straight "$data/kitti-mini-straight" orb config/kitti.json
+    fi
+esac
+
+case " $parts " in *" scale "*)
+    scale_report="$out/scale-report.md"
+    {
+        echo
+        echo "Metric scale: SE(3) alignment only (bounds: wheels + height 2 %, height alone 4 % of the path); the Sim(3)"
+        echo "scale factor still missing (reference = s x estimate, scale error 1/s - 1, KITTI bound 5 %); slip"
+        echo "episodes against kuupvo-synth's truth (bound 1 s)."
+        echo
+        echo "| run | scale from | poses | path [m] | ATE RMSE [m] | ATE / path | Sim(3) s | scale error | scale at the end | slip episodes |"
+        echo "|---|---|---|---|---|---|---|---|---|---|"
+    } > "$scale_report"
+    for trajectory in square figure8; do
+        sequence="$(render "$trajectory" fisheye sun)"
+        run_scale "$(basename "$sequence")" "$sequence" wheels 2 -
+        run_scale "$(basename "$sequence")" "$sequence" height 4 -
+    done
+    if [ -d "$data/kitti-mini-straight" ]; then
+        run_scale kitti-mini-straight "$data/kitti-mini-straight" height - 5 config/kitti.json
+    fi
+    cat "$scale_report" >> "$report"
+esac
 echo "accuracy: wrote $report"
 cat "$report"
