@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "tools/synth/sequence.hpp"
 #include "vo/motion/bearing_geometry.hpp"
 #include "vo/pipeline.hpp"
+#include "vo/scale/scale_estimator.hpp"
 
 using namespace kuupvo;
 
@@ -61,7 +64,11 @@ std::vector<double> turn_errors_deg(const DriveResult& drive) {
     return errors;
 }
 
-DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& config) {
+/// Called for every frame with its index in the sequence and the pipeline's odometry.
+using FrameObserver = std::function<void(const synth::Sequence&, int, const vo::Odometry&)>;
+
+DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& config,
+                  const FrameObserver& observe = {}) {
     auto sequence = synth::Sequence::create(params);
     REQUIRE_MESSAGE(sequence.ok(), sequence.message());
     auto pipeline = vo::Pipeline::create(synth::calibration_of(params.camera), config, steady_ns);
@@ -76,6 +83,7 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
         result.reference_per_frame.push_back(result.reference.poses.back());
         result.reference.stamps.push_back(frame.capture_time);
         const vo::Odometry& odometry = (*pipeline)->process(frame);
+        if (observe) observe(**sequence, i, odometry);
         ++result.frames;
         result.tracked += odometry.state == vo::TrackingState::tracking;
         result.estimate_per_frame.emplace_back();
@@ -118,4 +126,84 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     CHECK(report->coverage >= 0.98);
     CHECK(report->ape_translation_m.rmse <= 0.01 * path);
     CHECK(worst_turn <= 2.0);
+}
+
+namespace {
+/// The metric trajectory of a ScaleEstimator and the slip episodes it found [s].
+struct MetricRun {
+    explicit MetricRun(bool wheels) : wheels(wheels) {}
+    void add(const synth::Sequence& sequence, int i, const vo::Odometry& odometry) {
+        if (wheels) {
+            const double distance = sequence.wheel_odometry()[static_cast<std::size_t>(i)];
+            estimator.add_wheel(WheelOdometrySample{odometry.capture_time, distance});
+        }
+        const vo::MetricOdometry& metric = estimator.update(odometry);
+        const double t = odometry.capture_time.seconds();
+        if (metric.slip.slipping && !slip_start) slip_start = t;
+        if (metric.slip.slipping) last_slipping = t;
+        if (!metric.slip.slipping && slip_start) {
+            slips.emplace_back(*slip_start, last_slipping);
+            slip_start.reset();
+        }
+        if (!metric.has_pose) return;
+        trajectory.poses.push_back(metric.T_w_c);
+        trajectory.stamps.push_back(odometry.capture_time);
+    }
+    double ate_share_of_path(const Trajectory& reference) const {
+        eval::EvalOptions options;
+        options.align = eval::AlignMode::se3;  // no scale correction: the trajectory must be in metres itself
+        auto report = eval::evaluate(reference, trajectory, options);
+        REQUIRE_MESSAGE(report.ok(), report.message());
+        return report->ape_translation_m.rmse / report->ref_path_length_m;
+    }
+
+    bool wheels;
+    vo::ScaleEstimator estimator{vo::ScaleConfig{}};
+    Trajectory trajectory;
+    std::vector<std::pair<double, double>> slips;
+    std::optional<double> slip_start;
+    double last_slipping = 0;
+};
+}  // namespace
+
+TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) only: ATE within 2 % of the path with "
+          "wheels (5 % noise, slip episodes) and camera height, 4 % with the camera height alone, slips within 1 s") {
+    synth::SynthParams params;
+    params.frames = 400;
+    params.camera.width = 640;
+    params.camera.height = 360;
+    params.trajectory.side_m = 1.0;
+    params.wheel_odometry.slip_sigma = 0.05;
+    params.wheel_odometry.slip_episode_share = 0.1;
+    MetricRun with_wheels(true), height_only(false);
+    std::vector<std::pair<double, double>> true_slips;
+    const DriveResult result = drive(params, vo::PipelineConfig{},
+                                     [&](const synth::Sequence& sequence, int i, const vo::Odometry& odometry) {
+                                         if (i == 0)
+                                             for (const auto& e : sequence.slip_episodes())
+                                                 true_slips.emplace_back(e.start_s, e.end_s);
+                                         with_wheels.add(sequence, i, odometry);
+                                         height_only.add(sequence, i, odometry);
+                                     });
+    const double wheels_ate = with_wheels.ate_share_of_path(result.reference);
+    const double height_ate = height_only.ate_share_of_path(result.reference);
+    const vo::MetricOdometry& fused = with_wheels.estimator.last();
+    MESSAGE("wheels + height: ATE " << 100 * wheels_ate << " % of the path, " << fused.metres_per_unit << " m/unit ("
+            << vo::scale_source_name(fused.source) << ", " << fused.wheel_measurements << " wheel and "
+            << fused.height_measurements << " height measurements); height only: " << 100 * height_ate << " %; "
+            << true_slips.size() << " slip episodes, " << with_wheels.slips.size() << " detected");
+    CHECK(fused.scale_is_metric);
+    CHECK(wheels_ate <= 0.02);
+    CHECK(height_only.estimator.last().scale_is_metric);
+    CHECK(height_only.estimator.last().source == vo::ScaleSource::camera_height);
+    CHECK(height_ate <= 0.04);
+    CHECK(height_only.slips.empty());
+    REQUIRE(!true_slips.empty());
+    CHECK(with_wheels.slips.size() == true_slips.size());
+    for (const auto& [start, end] : true_slips) {
+        bool found = false;
+        for (const auto& [seen_start, seen_end] : with_wheels.slips)
+            found = found || (std::abs(seen_start - start) <= 1.0 && std::abs(seen_end - end) <= 1.0);
+        CHECK_MESSAGE(found, "slip episode " << start << " .. " << end << " s not detected within 1 s");
+    }
 }

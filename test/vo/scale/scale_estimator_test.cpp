@@ -144,6 +144,17 @@ double ate_share_of_path(const SimulatedRun& run, double* path = nullptr) {
     return report->ape_translation_m.rmse / report->ref_path_length_m;
 }
 
+/// As many episodes detected as there were, and each true one found with its start and end within 1 s.
+void check_slips_found_within_1s(const SimulatedRun& run) {
+    CHECK(run.detected_slips.size() == run.true_slips.size());
+    for (const Episode& truth : run.true_slips) {
+        bool found = false;
+        for (const Episode& seen : run.detected_slips)
+            found = found || (std::abs(seen.start_s - truth.start_s) <= 1.0 && std::abs(seen.end_s - truth.end_s) <= 1.0);
+        CHECK_MESSAGE(found, "slip episode " << truth.start_s << " .. " << truth.end_s << " s not detected within 1 s");
+    }
+}
+
 }  // namespace
 
 TEST_CASE("scale estimator: wheels and camera height on a simulated square drive: ATE (SE3) within 2 % of the "
@@ -162,13 +173,25 @@ TEST_CASE("scale estimator: wheels and camera height on a simulated square drive
     // The drifting unit ends at 0.13 m.
     CHECK(run.last.metres_per_unit == doctest::Approx(0.13).epsilon(0.05));
     REQUIRE(run.true_slips.size() >= 2);
-    CHECK(run.detected_slips.size() == run.true_slips.size());
-    for (const Episode& truth : run.true_slips) {
-        bool found = false;
-        for (const Episode& seen : run.detected_slips)
-            found = found || (std::abs(seen.start_s - truth.start_s) <= 1.0 && std::abs(seen.end_s - truth.end_s) <= 1.0);
-        CHECK_MESSAGE(found, "slip episode " << truth.start_s << " .. " << truth.end_s << " s not detected within 1 s");
-    }
+    check_slips_found_within_1s(run);
+}
+
+TEST_CASE("scale estimator: wheels and camera height on a simulated figure8 drive: ATE (SE3) within 2 % of the "
+          "path, slips within 1 s; the camera height alone within 4 %") {
+    synth::SynthParams params = drive_params(1200);
+    params.trajectory.type = synth::TrajectoryType::figure8;
+    const SimulatedRun fused = simulate(params, true);
+    const SimulatedRun height = simulate(params, false);
+    const double fused_ate = ate_share_of_path(fused), height_ate = ate_share_of_path(height);
+    MESSAGE("figure8: wheels + height ATE " << 100 * fused_ate << " %, height only " << 100 * height_ate << " %; "
+                                            << fused.true_slips.size() << " slip episodes, "
+                                            << fused.detected_slips.size() << " detected");
+    CHECK(fused_ate <= 0.02);
+    CHECK(fused.last.scale_is_metric);
+    CHECK(height_ate <= 0.04);
+    CHECK(height.last.scale_is_metric);
+    REQUIRE(!fused.true_slips.empty());
+    check_slips_found_within_1s(fused);
 }
 
 TEST_CASE("scale estimator: the camera height alone on a simulated square drive: ATE (SE3) within 4 % of the "
