@@ -64,6 +64,16 @@ std::vector<double> turn_errors_deg(const DriveResult& drive) {
     return errors;
 }
 
+/// A 640x360 fisheye square drive of `frames` frames: 5 s of driving per side, then a 90 degree turn on the spot.
+synth::SynthParams slow_fisheye_square(int frames) {
+    synth::SynthParams params;
+    params.frames = frames;
+    params.camera.width = 640;
+    params.camera.height = 360;
+    params.trajectory.side_m = 1.0;
+    return params;
+}
+
 /// Called for every frame with its index in the sequence and the pipeline's odometry.
 using FrameObserver = std::function<void(const synth::Sequence&, int, const vo::Odometry&)>;
 
@@ -100,11 +110,7 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
 
 TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed, ATE under 1 % of the path, "
           "every turn within 2 degrees") {
-    synth::SynthParams params;
-    params.frames = 300;
-    params.camera.width = 640;
-    params.camera.height = 360;
-    params.trajectory.side_m = 1.0;  // 5 s of driving per side, then a 90 degree turn on the spot
+    const synth::SynthParams params = slow_fisheye_square(300);
     const vo::PipelineConfig config;  // the defaults: KLT feature tracks on the fisheye's own bearings
     REQUIRE(config.tracking.mode == vo::TrackingMode::feature_tracks);
     REQUIRE(config.features.type == vo::FrontEndType::klt);
@@ -168,11 +174,7 @@ struct MetricRun {
 
 TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) only: ATE within 2 % of the path with "
           "wheels (5 % noise, slip episodes) and camera height, 4 % with the camera height alone, slips within 1 s") {
-    synth::SynthParams params;
-    params.frames = 400;
-    params.camera.width = 640;
-    params.camera.height = 360;
-    params.trajectory.side_m = 1.0;
+    synth::SynthParams params = slow_fisheye_square(400);
     params.wheel_odometry.slip_sigma = 0.05;
     params.wheel_odometry.slip_episode_share = 0.1;
     MetricRun with_wheels(true), height_only(false);
