@@ -10,6 +10,7 @@
 #include "capture/live/open_live_source.hpp"
 #include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
+#include "common/command_line_tool.hpp"
 #include "common/log.hpp"
 #include "common/text_file.hpp"
 #include "daemon/command_line.hpp"
@@ -22,10 +23,7 @@
 
 namespace {
 
-int fail(const std::string& message, int code = 1) {
-    std::fprintf(stderr, "kuupvod: %s\n", message.c_str());
-    return code;
-}
+int fail(const std::string& message, int code = 1) { return kuupvo::fail("kuupvod", message, code); }
 
 /// The camera of the capture block. It is not opened here: the source opens it in the capture thread and retries
 /// while it is missing, so a camera that is absent at start is reported like a lost one.

@@ -16,6 +16,12 @@ Result<std::string> read_proc_file(const std::string& file) {
     text << in.rdbuf();
     return text.str();
 }
+
+rusage own_usage() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);  // cannot fail for RUSAGE_SELF with a valid pointer
+    return usage;
+}
 }  // namespace
 
 Result<double> cpu_seconds_from_proc_stat(const std::string& text, long ticks_per_second) {
@@ -61,16 +67,14 @@ Result<ProcessUsage> ProcessStats::sample(Timestamp now) {
     return usage;
 }
 
-ProcessTotals process_totals(double wall_seconds) {
-    ProcessTotals totals;
-    totals.wall_seconds = wall_seconds;
-    rusage usage{};
-    if (getrusage(RUSAGE_SELF, &usage) == 0) {
-        const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-        totals.cpu_seconds = seconds(usage.ru_utime) + seconds(usage.ru_stime);
-        totals.peak_rss_bytes = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // Linux counts it in KiB
-    }
-    return totals;
+double process_cpu_seconds() {
+    const rusage usage = own_usage();
+    const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+std::int64_t process_peak_rss_bytes() {
+    return static_cast<std::int64_t>(own_usage().ru_maxrss) * 1024;  // Linux counts it in KiB
 }
 
 }  // namespace kuupvo::daemon

@@ -33,11 +33,13 @@ private:
 /// What the whole process used over a run.
 struct ProcessTotals {
     double wall_seconds = 0;         ///< the run's duration [s]
-    double cpu_seconds = 0;          ///< user + system CPU time of the process, all threads [s]
+    double cpu_seconds = 0;          ///< user + system CPU time of the process over the run, all threads [s]
     std::int64_t peak_rss_bytes = 0; ///< the largest resident set the process had [bytes]
 };
 
-/// The process's CPU time and peak resident set so far (getrusage), with the wall time it is measured over.
-ProcessTotals process_totals(double wall_seconds);
+/// The process's user + system CPU time since it started, all threads (getrusage) [s].
+double process_cpu_seconds();
+/// The largest resident set the process has had so far (getrusage) [bytes].
+std::int64_t process_peak_rss_bytes();
 
 }  // namespace kuupvo::daemon

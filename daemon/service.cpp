@@ -11,6 +11,7 @@
 #include "common/progress_bar.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/config_reload.hpp"
+#include "daemon/process_stats.hpp"
 #include "daemon/signals.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "daemon/vo_loop.hpp"
@@ -148,7 +149,9 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
 
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line.progress);
+    // The run's CPU and wall time count from here: opening the source and building the pipeline are not the loop's.
     const Timestamp loop_started = clock();
+    const double cpu_seconds_at_start = process_cpu_seconds();
     CaptureThread capture(std::move(source), **writer, handoff, command_line.pace, clock);
     while (true) {
         const SignalRequests signals = take_pending_signals();
@@ -178,7 +181,8 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
     summary.set_source(capture.source().name(), capture.source().counters());
     summary.set_loop(loop.budget().counters(), loop.budget().budget_ms());
     if (scale) summary.set_scale(scale->last(), wheels ? wheels->name() : std::string());
-    summary.set_process(process_totals(seconds_between(clock(), loop_started)));
+    summary.set_process({seconds_between(clock(), loop_started), process_cpu_seconds() - cpu_seconds_at_start,
+                         process_peak_rss_bytes()});
     return handoff.state().end;
 }
 

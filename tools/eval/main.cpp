@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/command_line_tool.hpp"
 #include "common/trajectory/trajectory_io.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "tools/eval/options.hpp"
@@ -27,10 +28,7 @@ std::string executable_dir(const char* argv0) {
     return (ec ? std::filesystem::absolute(argv0) : self).parent_path().string();
 }
 
-int fail(const std::string& message) {
-    std::cerr << "kuupvo-eval: " << message << "\n";
-    return 1;
-}
+int fail(const std::string& message) { return kuupvo::fail("kuupvo-eval", message); }
 
 }  // namespace
 

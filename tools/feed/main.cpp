@@ -2,9 +2,7 @@
 // rate, so that kuupvod reads it from a real /dev/videoN as it would read a camera. Writes down when each frame
 // went out (CLOCK_MONOTONIC, the clock of kuupvod's live poses) beside its time in the sequence, which pairs the
 // poses with the ground truth. See --help.
-#include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <optional>
@@ -13,6 +11,7 @@
 
 #include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
+#include "common/command_line_tool.hpp"
 #include "common/log.hpp"
 #include "tools/feed/v4l2_output.hpp"
 
@@ -32,20 +31,14 @@ const char* const kUsage =
     "SIGTERM or SIGINT stops after the current frame; closing the device is what a reader sees as the camera\n"
     "going away.\n";
 
-std::atomic<bool> g_stop{false};
-extern "C" void request_stop(int) { g_stop.store(true); }
-
-int fail(const std::string& message, int code = 1) {
-    std::fprintf(stderr, "kuupvo-feed: %s\n", message.c_str());
-    return code;
-}
+int fail(const std::string& message, int code = 1) { return kuupvo::fail("kuupvo-feed", message, code); }
 
 /// Sleeps until `due` on CLOCK_MONOTONIC; false when a stop was requested first.
 bool sleep_until(kuupvo::Timestamp due) {
     timespec until{};
     until.tv_sec = static_cast<time_t>(due.ns / 1'000'000'000);
     until.tv_nsec = static_cast<long>(due.ns % 1'000'000'000);
-    while (!g_stop.load()) {
+    while (!kuupvo::stop_requested()) {
         const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, nullptr);
         if (rc == 0) return true;
         if (rc != EINTR) return false;
@@ -95,18 +88,14 @@ int main(int argc, char** argv) {
         log_file = std::fopen(times_log.c_str(), "w");
         if (!log_file) return fail(times_log + ": cannot be created");
     }
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    kuupvo::stop_on_sigint_and_sigterm();
 
     std::unique_ptr<feed::V4l2Output> output;
     std::optional<Timestamp> first_stamp, origin;
     long long index = -1, written = 0;
     Frame frame;
     int code = 0;
-    while (!g_stop.load() && (count < 0 || written < count)) {
+    while (!kuupvo::stop_requested() && (count < 0 || written < count)) {
         auto next = (*source)->next(frame);
         if (!next) {
             code = fail(next.message());
@@ -140,6 +129,6 @@ int main(int argc, char** argv) {
     }
     if (log_file) std::fclose(log_file);
     std::fprintf(stderr, "kuupvo-feed: %lld frames written to %s%s\n", written, device.c_str(),
-                 g_stop.load() ? " (stopped)" : "");
+                 kuupvo::stop_requested() ? " (stopped)" : "");
     return code;
 }

@@ -1,8 +1,6 @@
 // kuupvo-listen: prints what kuupvod publishes on LCM (VO_STATUS, and VO_POSE with --poses) and, at the end,
 // whether its counts add up. A C++ consumer for machines without LCM's Python module (Debian 12), used by
 // `make demo`; see --help.
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -10,6 +8,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/command_line_tool.hpp"
 #include "common/trajectory/trajectory_io.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
@@ -32,13 +31,7 @@ const char* const kUsage =
     "  --trajectory FILE   at the end, write the tracked poses (state tracking) as a TUM trajectory T_w_c, stamped\n"
     "                      with their capture times\n";
 
-std::atomic<bool> g_stop{false};
-extern "C" void request_stop(int) { g_stop.store(true); }
-
-int fail(const std::string& message, int code = 1) {
-    std::fprintf(stderr, "kuupvo-listen: %s\n", message.c_str());
-    return code;
-}
+int fail(const std::string& message, int code = 1) { return kuupvo::fail("kuupvo-listen", message, code); }
 
 struct Options {
     std::string config_file, lcm_url, ready_file, trajectory_file;
@@ -102,11 +95,7 @@ int main(int argc, char** argv) {
                                       std::printf("VO_STATUS %s\n", listen::status_text(status).c_str());
                                       std::fflush(stdout);
                                   }});
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    kuupvo::stop_on_sigint_and_sigterm();
     if (!options.ready_file.empty() && !std::ofstream(options.ready_file))
         return fail(options.ready_file + ": cannot be created");
     std::fprintf(stderr, "kuupvo-listen: listening on %s (%s, %s)\n", url.c_str(), config->lcm.channels.pose.c_str(),
@@ -114,9 +103,9 @@ int main(int argc, char** argv) {
 
     constexpr int kWaitMs = 100;
     double idle_s = 0;
-    while (!g_stop.load()) {
+    while (!kuupvo::stop_requested()) {
         const int handled = lcm.handleTimeout(kWaitMs);
-        if (handled < 0 && !g_stop.load()) return fail("LCM stopped delivering messages from " + url);
+        if (handled < 0 && !kuupvo::stop_requested()) return fail("LCM stopped delivering messages from " + url);
         idle_s = handled > 0 ? 0.0 : idle_s + kWaitMs * 1e-3;
         if (options.until_stopping && tally.stopping_seen()) break;
         if (options.idle_timeout_s > 0 && idle_s >= options.idle_timeout_s) break;
