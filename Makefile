@@ -132,7 +132,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy bench deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -148,6 +148,12 @@ demo: all
 # The full accuracy runs (synthetic drives, 2000 frames each, and the real data): a report, not a test.
 accuracy: all
 	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) tools/accuracy/run-accuracy.sh $(BUILD)
+
+# The performance study (issue 8): every front-end, image scale and threading mode on KITTI and a synthetic drive,
+# speed beside accuracy, into bench/results.md and bench/speed_accuracy.png. REPEAT, FRONT_ENDS, SCALES, SEQUENCES,
+# FRAMES and THREADS override the defaults (tools/bench/run-bench.sh).
+bench: all
+	tools/bench/run-bench.sh $(BUILD)
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
@@ -184,6 +190,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT=] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
