@@ -132,7 +132,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy bench deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -149,6 +149,12 @@ demo: all
 # Sim(3) alignment, the metric scale with SE(3)): a report, not a test.
 accuracy: all
 	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) PARTS="$(PARTS)" tools/accuracy/run-accuracy.sh $(BUILD)
+
+# The performance study (issue 8): every front-end, image scale and threading mode on KITTI and a synthetic drive,
+# speed beside accuracy, into bench/results.md and bench/speed_accuracy.png. REPEAT, FRONT_ENDS, SCALES, SEQUENCES,
+# FRAMES and THREADS override the defaults (tools/bench/run-bench.sh).
+bench: all
+	tools/bench/run-bench.sh $(BUILD)
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
@@ -185,6 +191,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= PARTS=vo|scale] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= PARTS=vo|scale] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
