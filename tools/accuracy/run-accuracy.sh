@@ -93,8 +93,14 @@ run_one() { # name sequence_dir front_end [config]
     name="$1"; sequence="$2"; front_end="$3"; config="${4:-}"
     dir="$out/$name-$front_end"
     mkdir -p "$dir"
-    printf '{"vo": {"features": {"type": "%s"}}}\n' "$front_end" > "$dir/config.json"
-    [ -n "$config" ] && cp "$config" "$dir/config.json"
+    # Offline like the scale runs below: no LCM, a frame ring of its own. A given config keeps its front-end.
+    /usr/bin/python3 - "$config" "$front_end" "/kuupvo-accuracy-$$" > "$dir/config.json" <<'PY'
+import json, sys
+config = json.load(open(sys.argv[1])) if sys.argv[1] else {"vo": {"features": {"type": sys.argv[2]}}}
+config.setdefault("lcm", {})["enabled"] = False
+config.setdefault("frame_ring", {})["name"] = sys.argv[3]
+print(json.dumps(config, indent=2))
+PY
     echo "accuracy: $name with $front_end"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         > "$dir/summary.txt"
@@ -131,7 +137,8 @@ run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_perc
     name="$1"; sequence="$2"; sources="$3"; ate_bound="$4"; scale_bound="$5"; config="${6:-}"
     dir="$out/scale-$name-$sources"
     mkdir -p "$dir"
-    # Offline: no LCM, and a frame ring of its own, so that a kuupvod running beside it does not get in the way.
+    # Offline: no LCM, and a frame ring of its own, so that a kuupvod running beside it (the service) does not get in
+    # the way.
     /usr/bin/python3 - "$config" "$sources" "/kuupvo-accuracy-$$" > "$dir/config.json" <<'PY'
 import json, sys
 config = json.load(open(sys.argv[1])) if sys.argv[1] else {}

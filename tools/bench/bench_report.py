@@ -57,10 +57,10 @@ def opencv_version():
 
 def combine(runs):
     """The figures of one combination from its repetitions."""
-    done = [r for r in runs if r["summary"]]
+    done = [r for r in runs if r["summary"] and r["summary"]["frames"] > 0]
     row = {"runs": len(runs), "completed": len(done)}
     if not done:
-        row["failure"] = runs[0]["log_tail"].strip().splitlines()[-1] if runs[0]["log_tail"].strip() else "no output"
+        row["failure"] = runs[0]["log_tail"].strip().splitlines()[-1] if runs[0]["log_tail"].strip() else "no frame processed"
         return row
     for stage in STAGES:
         row[stage] = median([r["summary"]["stage_ms"][stage]["mean"] for r in done])

@@ -1,6 +1,6 @@
 #!/bin/sh
 # One realtime-pace run of make bench (tools/bench/run-bench.sh): kuupvod replays the synthetic drive at its 20 FPS
-# with the default config and LCM on, so frames are dropped as on the rover; its --summary-json has the dropped
+# with the default config (but a frame ring of its own) and LCM on, so frames are dropped as on the rover; its --summary-json has the dropped
 # frames, overruns and latency, and kuupvo-eval measures the poses it kept.
 #   realtime-run.sh [--in-network-namespace] BIN SEQUENCE OUT THREADS LCM_URL
 # --in-network-namespace (under unshare -n): first give the private loopback a route for LCM's multicast group.
@@ -12,7 +12,8 @@ if [ "$1" = --in-network-namespace ]; then
     ip route add 239.255.76.67/32 dev lo
 fi
 bin="$1"; sequence="$2"; out="$3"; threads="$4"; url="$5"
-printf '{"loop": {"threads": %s}}\n' "$threads" > "$out/config-t$threads.json"
+printf '{"loop": {"threads": %s}, "frame_ring": {"name": "/kuupvo-bench-%s"}}\n' "$threads" "$$" \
+    > "$out/config-t$threads.json"
 pin=""
 [ "$threads" = 1 ] && pin="taskset -c 0"
 $pin "$bin/kuupvod" --config "$out/config-t$threads.json" --replay "$sequence" --pace realtime --lcm-url "$url" \

@@ -53,12 +53,13 @@ sequence_dir() { # name
     esac
 }
 
-# The config of one run: the sequence's base config with the front-end, scale and thread count set. KITTI's base is
-# config/kitti.json (ORB with keyframe matching); KLT follows tracks, so it runs in feature_tracks mode there.
+# The config of one run: the sequence's base config with the front-end, scale and thread count set, LCM off and a
+# frame ring of its own (a kuupvod running beside the bench, such as the service, keeps the default one). KITTI's
+# base is config/kitti.json (ORB with keyframe matching); KLT follows tracks, so it runs in feature_tracks mode there.
 write_config() { # sequence front_end scale threads file
-    /usr/bin/python3 - "$@" <<'PY'
+    /usr/bin/python3 - "$@" "/kuupvo-bench-$$" <<'PY'
 import json, sys
-sequence, front_end, scale, threads, path = sys.argv[1:6]
+sequence, front_end, scale, threads, path, ring = sys.argv[1:7]
 config = json.load(open("config/kitti.json")) if sequence == "kitti" else {}
 vo = config.setdefault("vo", {})
 vo.setdefault("features", {})["type"] = front_end
@@ -67,6 +68,7 @@ if front_end == "klt":
     vo.setdefault("tracking", {})["mode"] = "feature_tracks"
 config.setdefault("loop", {})["threads"] = int(threads)
 config["lcm"] = {"enabled": False}
+config["frame_ring"] = {"name": ring}
 json.dump(config, open(path, "w"), indent=2)
 PY
 }
