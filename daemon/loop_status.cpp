@@ -62,6 +62,12 @@ void StatusPeriod::add(const vo::Odometry& odometry) {
     ++frames_;
 }
 
+void StatusPeriod::add_latency_ms(double ms) {
+    ++latency_count_;
+    latency_sum_ms_ += ms;
+    latency_max_ms_ = std::max(latency_max_ms_, ms);
+}
+
 ipc::StageTimesMs StatusPeriod::mean_stage_ms() const {
     if (frames_ == 0) return {};
     const auto mean = [&](int i) { return static_cast<float>(sum_ms_[i] / static_cast<double>(frames_)); };
@@ -77,6 +83,8 @@ void StatusPeriod::restart(Timestamp now) {
     start_ = now;
     frames_ = 0;
     for (double& sum : sum_ms_) sum = 0;
+    latency_count_ = 0;
+    latency_sum_ms_ = latency_max_ms_ = 0;
 }
 
 namespace {
@@ -106,11 +114,12 @@ std::string status_line(const ipc::StatusReport& report, double fps) {
     char line[256];
     std::snprintf(line, sizeof line,
                   "%s: %.1f fps; %lld captured = %lld processed + %lld dropped; %lld overruns of %.1f ms; "
-                  "%.1f ms/frame; shedding %d",
+                  "%.1f ms/frame, latency %.1f ms; shedding %d",
                   kStateNames[static_cast<int>(report.state)], fps, static_cast<long long>(report.frames_captured),
                   static_cast<long long>(report.frames_processed), static_cast<long long>(report.frames_dropped),
                   static_cast<long long>(report.overruns), static_cast<double>(report.loop_budget_ms),
-                  static_cast<double>(report.stage_ms.total), report.load_shedding_level);
+                  static_cast<double>(report.stage_ms.total), static_cast<double>(report.latency_mean_ms),
+                  report.load_shedding_level);
     return line + scale_text(report.scale);
 }
 

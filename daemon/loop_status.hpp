@@ -29,9 +29,14 @@ class StatusPeriod {
 public:
     explicit StatusPeriod(Timestamp start) : start_(start) {}
     void add(const vo::Odometry& odometry);
+    /// One processed frame's latency to its pose's publication [ms].
+    void add_latency_ms(double ms);
     std::uint64_t frames() const { return frames_; }
     Timestamp start() const { return start_; }
     ipc::StageTimesMs mean_stage_ms() const;
+    /// Mean and largest latency of the period's frames [ms]; 0 for an empty period.
+    double mean_latency_ms() const { return latency_count_ ? latency_sum_ms_ / static_cast<double>(latency_count_) : 0.0; }
+    double max_latency_ms() const { return latency_max_ms_; }
     /// Frames processed per second from the period's start to `now`; 0 for an empty period.
     double fps(Timestamp now) const;
     /// A new period from `now` on.
@@ -41,9 +46,12 @@ private:
     Timestamp start_;
     std::uint64_t frames_ = 0;
     double sum_ms_[5] = {0, 0, 0, 0, 0};  ///< preprocess, features, matching, motion, total
+    std::uint64_t latency_count_ = 0;
+    double latency_sum_ms_ = 0, latency_max_ms_ = 0;
 };
 
-/// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame; shedding 0",
+/// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame, latency
+/// 262.5 ms; shedding 0",
 /// and once there is a scale "; scale 0.0408 m/unit +-0.9 % fused, metric", with ", held 3.2 s" through a turn or
 /// a stop and "; slipping 52 %" in a slip episode.
 std::string status_line(const ipc::StatusReport& report, double fps);

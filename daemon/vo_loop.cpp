@@ -83,7 +83,9 @@ void VoLoop::process(std::uint64_t ring_index) {
         }
     }
     const Timestamp origin = latency_origin_ == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
-    sinks_.summary.add_latency_ms(seconds_between(clock_(), origin) * 1e3);
+    const double latency_ms = seconds_between(clock_(), origin) * 1e3;
+    sinks_.summary.add_latency_ms(latency_ms);
+    period_.add_latency_ms(latency_ms);
     if (!ready_sent_) send_ready("first frame processed: ready");
 }
 
@@ -163,6 +165,8 @@ void VoLoop::publish_status(Timestamp now, ipc::DaemonState state) {
     report.overruns = counters.overruns;
     report.loop_budget_ms = static_cast<float>(budget_.budget_ms());
     report.stage_ms = period_.mean_stage_ms();
+    report.latency_mean_ms = static_cast<float>(period_.mean_latency_ms());
+    report.latency_max_ms = static_cast<float>(period_.max_latency_ms());
     report.feature_count = last_features_;
     report.inlier_count = last_inliers_;
     report.keyframes = static_cast<std::int64_t>(sinks_.summary.keyframes());

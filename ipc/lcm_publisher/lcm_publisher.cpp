@@ -91,6 +91,8 @@ kuupvo::status_t to_lcm(const StatusReport& report) {
     message.slip_known = scale.slip_known;
     message.slip_ratio = scale.slip_ratio;
     message.slipping = scale.slipping;
+    message.latency_mean_ms = report.latency_mean_ms;
+    message.latency_max_ms = report.latency_max_ms;
     return message;
 }
 

@@ -149,6 +149,8 @@ struct StatusReport {
     std::int64_t rss_bytes = 0;
     std::string message;
     ScaleStatus scale;                   ///< the defaults while vo.scale is off
+    float latency_mean_ms = 0;           ///< frame to pose publication over the period (status_t)
+    float latency_max_ms = 0;
 };
 
 /// Wheel slip for one processed frame (kuupvo.slip_t's fields).

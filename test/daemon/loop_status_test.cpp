@@ -16,6 +16,7 @@ ipc::StatusReport tracking_report() {
     report.overruns = 20;
     report.loop_budget_ms = 97.1f;
     report.stage_ms.total = 231.0f;
+    report.latency_mean_ms = 262.5f;
     return report;
 }
 }  // namespace
@@ -54,8 +55,8 @@ TEST_CASE("loop status: the scale of the estimator as VO_STATUS carries it, an u
 TEST_CASE("loop status: the STATUS= line mentions the scale once there is one, a held scale and a slip episode") {
     ipc::StatusReport report = tracking_report();
     const std::string counts =
-        "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame; "
-        "shedding 0";
+        "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame, "
+        "latency 262.5 ms; shedding 0";
     CHECK(daemon::status_line(report, 9.8) == counts);  // no scale yet (or vo.scale off): nothing about it
 
     report.scale.source = ipc::ScaleSource::camera_height;

@@ -97,7 +97,8 @@ struct LoopRig {
     std::vector<std::string> notified;
 
     /// The camera runs at 20 Hz (a 50 ms budget unless `config` sets one); WATCHDOG_USEC 400 ms pings every 200 ms.
-    LoopRig(const char* tag, std::function<std::int64_t(int)> cost_ms, const LoopConfig& config = LoopConfig{})
+    LoopRig(const char* tag, std::function<std::int64_t(int)> cost_ms, const LoopConfig& config = LoopConfig{},
+            kuupvo::daemon::LatencyOrigin latency_origin = kuupvo::daemon::LatencyOrigin::ring_write)
         : ring(tag),
           notify(dir.file("notify"), "400000"),
           notifier(SystemdNotifier::from_environment()),
@@ -122,7 +123,7 @@ struct LoopRig {
         REQUIRE(budget.ok());
         loop = std::make_unique<VoLoop>(*reader, pipeline, std::move(*budget), 1.0,
                                         kuupvo::daemon::VoLoopSinks{lcm.get(), notifier, trajectory, summary},
-                                        [this] { return clock.now(); });
+                                        [this] { return clock.now(); }, kuupvo::daemon::VoLoopScale{}, latency_origin);
     }
 
     /// The camera writes frame n into the ring; its dataset time is n * 50 ms.
@@ -210,6 +211,37 @@ TEST_CASE("vo loop: a slow pipeline drops exactly the frames it had no time for,
     CHECK(last.last_keyframe_rule == "median_distance");
     CHECK(rig.trajectory.frames_with_pose() == 9);
     CHECK(rig.trajectory.frames() == 20);  // KITTI lines: the dropped frames repeat the last pose
+
+    // Latency from the ring write to the pose's publication: this rig's camera writes a frame when the loop is
+    // free to look, so each one's latency is its 120 ms of work.
+    const auto latency = rig.summary.latency_stats();
+    CHECK(latency.count == 9);
+    CHECK(latency.mean == doctest::Approx(120.0));
+    CHECK(latency.p99 == doctest::Approx(120.0));
+}
+
+TEST_CASE("vo loop: a live camera's latency counts from the exposure, in the summary and in VO_STATUS") {
+    LoopRig rig("latency", [](int) { return 120; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
+    rig.run_camera(20);
+    rig.loop->finish(rig.clock.now());
+    rig.drain_lcm();
+    // Frames 0, 2, 4, 7, 9, 12, 14, 16 and 19 were exposed at 0, 100, 200, 350, 450, 600, 700, 800 and 950 ms and
+    // their poses published at 120, 240, ..., 1080 ms.
+    const auto latency = rig.summary.latency_stats();
+    CHECK(latency.count == 9);
+    CHECK(latency.mean == doctest::Approx(1250.0 / 9));
+    CHECK(latency.median == doctest::Approx(140.0).epsilon(0.005));
+    CHECK(latency.p99 == doctest::Approx(160.0).epsilon(0.005));
+    float largest = 0;
+    std::int64_t counted = 0;
+    for (const auto& s : rig.statuses) {
+        largest = std::max(largest, s.latency_max_ms);
+        if (s.latency_mean_ms > 0) counted += 1;
+        if (s.latency_mean_ms > 0) CHECK(s.latency_mean_ms >= 120.0f);
+        CHECK(s.latency_mean_ms <= 160.0f);
+    }
+    CHECK(counted >= 1);
+    CHECK(largest == doctest::Approx(160.0));
 }
 
 TEST_CASE("vo loop: a pipeline within its budget drops nothing and never overruns") {

@@ -62,8 +62,9 @@ std::string ListenTally::report() const {
 
 std::string status_text(const kuupvo::status_t& status) {
     char line[160];
-    std::snprintf(line, sizeof line, " (cpu %.0f %%, rss %.0f MB)", static_cast<double>(status.cpu_percent),
-                  static_cast<double>(status.rss_bytes) / 1e6);
+    std::snprintf(line, sizeof line, " (cpu %.0f %%, rss %.0f MB, latency up to %.1f ms)",
+                  static_cast<double>(status.cpu_percent), static_cast<double>(status.rss_bytes) / 1e6,
+                  static_cast<double>(status.latency_max_ms));
     return status.message + line;
 }
 

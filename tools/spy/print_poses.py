@@ -60,7 +60,8 @@ def on_status(channel, data):
     metric = "metric" if m.scale_is_metric else "not metric"
     print(f"{channel} {m.message}\n  scale {m.metres_per_vo_unit:.5g} m per VO unit ({metric}, sigma {sigma}, "
           f"{SCALE_SOURCES.get(m.scale_source, '?')}: {m.scale_height_measurements} height + "
-          f"{m.scale_wheel_measurements} wheel measurements, held {m.scale_held_s:.1f} s); slip {slip}", flush=True)
+          f"{m.scale_wheel_measurements} wheel measurements, held {m.scale_held_s:.1f} s); slip {slip}; latency "
+          f"{m.latency_mean_ms:.1f} ms mean, {m.latency_max_ms:.1f} ms max", flush=True)
 
 
 def main():
