@@ -12,6 +12,8 @@
 #                           square drive with four tank turns (kuupvo-synth, rendered once into $BUILD/bench)
 #   FRAMES (280)            frames of the synthetic drive (280 close the square)
 #   THREADS ("1 0")         loop.threads per mode: 1 = single-threaded on one core (taskset), 0 = every core
+#   THREADED_SCALES ("1 0.5")  the scales that also run in the modes other than 1 (the gain of threads shows
+#                           at the large scales; the small ones would only double the bench's time)
 #   RESULTS (bench)         where results.md and the plot go
 #   WORK ($BUILD/bench)     where the rendered sequence and every run's files go
 set -eu
@@ -24,6 +26,7 @@ scales="${SCALES:-1 0.75 0.5 0.25}"
 sequences="${SEQUENCES:-kitti synthetic}"
 frames="${FRAMES:-280}"
 thread_modes="${THREADS:-1 0}"
+threaded_scales="${THREADED_SCALES:-1 0.5}"
 results="${RESULTS:-bench}"
 features="$build/generated/kuupvo/build_features.hpp"
 
@@ -117,6 +120,7 @@ for sequence in $sequences; do
         for front_end in $FRONT_ENDS; do
             for scale in $scales; do
                 for threads in $thread_modes; do
+                    if [ "$threads" != 1 ] && ! echo " $threaded_scales " | grep -q " $scale "; then continue; fi
                     echo "bench: $sequence, $front_end, scale $scale, loop.threads $threads, run $repetition of $repeat"
                     run_one "$sequence" "$front_end" "$scale" "$threads" "$repetition"
                 done
