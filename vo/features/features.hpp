@@ -36,8 +36,11 @@ public:
     virtual ~PointTracker() = default;
     /// Follows `points`, which lie in the image of the previous call, into `current` (grey, CV_8UC1), then keeps
     /// `current` for the next call, also when this call fails (so a change of image size costs one frame). With no
-    /// previous image (the first call, or after forget()) every point is lost.
-    virtual Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points, TrackedPoints& out) = 0;
+    /// previous image (the first call, or after forget()) every point is lost. `guesses` is empty or holds one
+    /// predicted pixel in `current` per point (non-finite where there is none), where the search starts: a good
+    /// guess saves most of the work.
+    virtual Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points,
+                         const std::vector<cv::Point2f>& guesses, TrackedPoints& out) = 0;
     /// Drops the kept image: the next call starts afresh.
     virtual void forget() = 0;
 };

@@ -115,6 +115,13 @@ struct KltConfig {
     /// A point tracked back must land this close to its start [px], 0..100; 0 skips the backward pass (faster,
     /// but only Lucas-Kanade's own status then rejects lost points).
     double forward_backward_px = 1.0;
+    /// Pyramid levels of the search from a predicted pixel, 0..8 (at most pyramid_levels). Near its answer a search
+    /// needs no coarse levels, which cost as much as the fine one; a point it loses is searched again from its start
+    /// through every level.
+    int guided_pyramid_levels = 1;
+    /// Pyramid levels of the backward pass, 0..8. It starts from the point's start, where a consistent track lands,
+    /// so it needs no coarse levels to find it; a track that slid off its feature still drifts away from there.
+    int backward_pyramid_levels = 1;
     double min_eigen_threshold = 1e-4;  ///< weakest gradient structure tracked (cv::calcOpticalFlowPyrLK), 1e-8..1
 };
 
@@ -130,6 +137,8 @@ void describe(V& v, KltConfig& c) {
     v.field("max_iterations", c.max_iterations, config::Range<int>{1, 1000});
     v.field("epsilon", c.epsilon, config::Range<double>{1e-6, 10.0});
     v.field("forward_backward_px", c.forward_backward_px, config::Range<double>{0.0, 100.0});
+    v.field("guided_pyramid_levels", c.guided_pyramid_levels, config::Range<int>{0, 8});
+    v.field("backward_pyramid_levels", c.backward_pyramid_levels, config::Range<int>{0, 8});
     v.field("min_eigen_threshold", c.min_eigen_threshold, config::Range<double>{1e-8, 1.0});
 }
 

@@ -1,5 +1,6 @@
 // KLT: FAST or Shi-Tomasi corners, followed from frame to frame by pyramidal Lucas-Kanade optical flow. A point
 // counts as found only when tracking it back from the new image lands it near where it started.
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/features2d.hpp>
@@ -47,7 +48,9 @@ public:
 
     void forget() override { previous_size_ = cv::Size(); }
 
-    Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points, TrackedPoints& out) override {
+    Status track(const cv::Mat& current, const std::vector<cv::Point2f>& points,
+                 const std::vector<cv::Point2f>& guesses, TrackedPoints& out) override {
+        const bool guessed = !guesses.empty() && guesses.size() == points.size();
         out.points = points;
         out.found.assign(points.size(), 0);
         if (auto ok = check_detect_input("klt", current, cv::Mat()); !ok) {
@@ -69,22 +72,69 @@ public:
         if (previous_size != current.size())
             return make_error(log::str("klt: the image is ", current.cols, "x", current.rows, ", the one before ",
                                        previous_size.width, "x", previous_size.height));
-        const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.max_iterations,
-                                    config_.epsilon);
+        if (!guesses.empty() && !guessed)
+            return make_error(log::str("klt: ", guesses.size(), " guesses for ", points.size(), " points"));
         try {
-            cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, error_,
-                                     window, config_.pyramid_levels, stop, 0, config_.min_eigen_threshold);
-            if (config_.forward_backward_px > 0)
-                cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_,
-                                         error_, window, config_.pyramid_levels, stop, 0,
-                                         config_.min_eigen_threshold);
+            // The points with a guess: a short search from it. The others, and those the short search lost (a guess
+            // is wrong when the motion changes), the full search from their start.
+            select(points, [&](std::size_t i) { return guessed && std::isfinite(guesses[i].x) &&
+                                                       std::isfinite(guesses[i].y); });
+            selected_guesses_.clear();
+            for (const std::size_t i : selected_) selected_guesses_.push_back(guesses[i]);
+            follow(selected_points_, &selected_guesses_, current.size(), followed_);
+            scatter(out);
+            select(points, [&](std::size_t i) { return out.found[i] == 0; });
+            follow(selected_points_, nullptr, current.size(), followed_);
+            scatter(out);
         } catch (const cv::Exception& e) {
             return make_error(std::string("klt: OpenCV failed: ") + e.what());
         }
-        const cv::Rect2f inside(0, 0, static_cast<float>(current.cols - 1), static_cast<float>(current.rows - 1));
-        const double limit2 = config_.forward_backward_px * config_.forward_backward_px;
-        out.found.resize(points.size());
+        return {};
+    }
+
+private:
+    /// Keeps in selected_ the indices i of `points` where `chosen(i)`, their points in selected_points_.
+    template <class Chosen>
+    void select(const std::vector<cv::Point2f>& points, Chosen chosen) {
+        selected_.clear();
+        selected_points_.clear();
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            if (!chosen(i)) continue;
+            selected_.push_back(i);
+            selected_points_.push_back(points[i]);
+        }
+    }
+    /// Writes followed_, the result for the selected points, into their places in `out`.
+    void scatter(TrackedPoints& out) const {
+        for (std::size_t k = 0; k < selected_.size(); ++k) {
+            out.points[selected_[k]] = followed_.points[k];
+            out.found[selected_[k]] = followed_.found[k];
+        }
+    }
+    /// Lucas-Kanade from the previous pyramid into the current one, from `guesses` (when given) through
+    /// guided_pyramid_levels, else from `points` through every level; then the backward check.
+    void follow(const std::vector<cv::Point2f>& points, const std::vector<cv::Point2f>* guesses, cv::Size size,
+                TrackedPoints& out) {
+        out.points = guesses != nullptr ? *guesses : points;
+        out.found.assign(points.size(), 0);
+        if (points.empty()) return;
+        const cv::Size window(config_.window_px, config_.window_px);
+        const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.max_iterations,
+                                    config_.epsilon);
+        const int levels = guesses != nullptr ? std::min(config_.guided_pyramid_levels, config_.pyramid_levels)
+                                              : config_.pyramid_levels;
+        cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, error_,
+                                 window, levels, stop, guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0,
+                                 config_.min_eigen_threshold);
         const bool checked = config_.forward_backward_px > 0;
+        if (checked) {
+            back_ = points;
+            cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_, error_,
+                                     window, std::min(config_.backward_pyramid_levels, config_.pyramid_levels), stop,
+                                     cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
+        }
+        const cv::Rect2f inside(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));
+        const double limit2 = config_.forward_backward_px * config_.forward_backward_px;
         for (std::size_t i = 0; i < points.size(); ++i) {
             bool agrees = true;
             if (checked) {
@@ -94,10 +144,8 @@ public:
             }
             out.found[i] = forward_found_[i] && agrees && inside.contains(out.points[i]);
         }
-        return {};
     }
 
-private:
     KltConfig config_;
     GridConfig grid_;
     int max_features_;
@@ -106,6 +154,9 @@ private:
     // Buffers reused from frame to frame.
     std::vector<cv::Mat> previous_pyramid_, current_pyramid_;
     std::vector<cv::Point2f> back_;
+    std::vector<std::size_t> selected_;
+    std::vector<cv::Point2f> selected_points_, selected_guesses_;
+    TrackedPoints followed_;
     std::vector<std::uint8_t> forward_found_, backward_found_;
     std::vector<float> error_;
 };

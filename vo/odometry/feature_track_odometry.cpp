@@ -127,13 +127,13 @@ void TrackingVisualOdometry::accept_pose(const Pose& T_w_c) {
 }
 
 void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
-    // A track with a map point is predicted at the point's projection through the predicted pose; one without,
-    // where it was (a slow rover moves its features by a few pixels per frame; the descriptor matching after the
-    // guided one finds those that moved farther).
+    // A track with a map point is predicted at the point's projection through the predicted pose; one without
+    // has no prediction (feature tracks then search where it was, or flow it on as it moved the frame before).
     const Pose T_c_w = predicted_T_w_c.inverse();
+    const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     predicted_.clear();
     for (const Track& t : tracks_.tracks()) {
-        predicted_.push_back(t.pixel);
+        predicted_.push_back(none);
         const MapPoint* point = map_ready_ ? map_.point(t.point) : nullptr;
         if (point == nullptr) continue;
         if (const auto pixel = camera_.project(T_c_w * point->p_w))
@@ -414,14 +414,11 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         odometry_.times.total_ms = elapsed_ms(mark = start);
         return odometry_;
     }
-    const Status found = tracks_.find(image_, max_tracks_);
-    odometry_.times.features_ms = elapsed_ms(mark);
-    Status associated = found;
     const Pose predicted_T_w_c = motion_.predicted(sequence_);
-    if (found) {
-        predict_pixels(predicted_T_w_c);
-        associated = tracks_.associate(predicted_);
-    }
+    predict_pixels(predicted_T_w_c);
+    const Status found = tracks_.find(image_, max_tracks_, predicted_);
+    odometry_.times.features_ms = elapsed_ms(mark);
+    const Status associated = found ? tracks_.associate(predicted_) : found;
     odometry_.features = tracks_.features();
     odometry_.times.matching_ms = elapsed_ms(mark);
     if (!associated) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -25,21 +26,38 @@ bool FeatureTracks::start_track(const cv::Point2f& pixel, std::vector<Track>& in
     return true;
 }
 
-Status FeatureTracks::find(const cv::Mat& image, int max_tracks) {
+namespace {
+
+bool is_finite(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+
+}  // namespace
+
+Status FeatureTracks::find(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted) {
     features_found_ = 0;
     continued_ = 0;
-    if (tracking()) return flow(image, max_tracks);
+    if (!predicted.empty() && predicted.size() != tracks_.size())
+        return make_error("feature tracks: " + std::to_string(predicted.size()) + " predicted pixels for " +
+                          std::to_string(tracks_.size()) + " tracks");
+    if (tracking()) return flow(image, max_tracks, predicted);
     if (auto ok = front_end_.detect(image, cv::Mat(), found_); !ok) return ok;
     features_found_ = static_cast<int>(found_.keypoints.size());
     return {};
 }
 
-Status FeatureTracks::flow(const cv::Mat& image, int max_tracks) {
+Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted) {
     // Follow every track into the new image; the lost ones end. The tracker sees every image, also with no
     // tracks, as it keeps each one for the next.
     pixels_.clear();
-    for (const Track& t : tracks_) pixels_.push_back(t.pixel);
-    if (auto ok = front_end_.tracker()->track(image, pixels_, flowed_); !ok) {
+    guesses_.clear();
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+        const Track& t = tracks_[i];
+        pixels_.push_back(t.pixel);
+        const bool has_prediction = !predicted.empty() && is_finite(predicted[i]);
+        // A track born in the last frame has no flow yet to go on: the tracker searches for it without a guess.
+        const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
+        guesses_.push_back(has_prediction ? predicted[i] : t.age > 0 ? t.pixel + t.flow : none);
+    }
+    if (auto ok = front_end_.tracker()->track(image, pixels_, guesses_, flowed_); !ok) {
         tracks_.clear();
         return ok;
     }
@@ -53,6 +71,7 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks) {
         Track& t = tracks_[kept++];
         t = std::move(tracks_[i]);
         t.bearing = *bearing;
+        t.flow = p - t.pixel;
         t.pixel = p;
         ++t.age;
     }
@@ -90,8 +109,11 @@ Status FeatureTracks::associate(const std::vector<cv::Point2f>& predicted) {
     std::vector<int> feature_of_track(tracks_.size(), -1);
     std::vector<unsigned char> feature_taken(static_cast<std::size_t>(n_found), 0);
     if (!tracks_.empty() && n_found > 0) {
-        // Guided: each predicted track searches a window around its prediction.
-        if (auto ok = guided_.match(descriptors_, predicted, found_, matches_); !ok) return ok;
+        // Guided: each track searches a window around its prediction, or around its pixel.
+        pixels_.clear();
+        for (std::size_t i = 0; i < tracks_.size(); ++i)
+            pixels_.push_back(is_finite(predicted[i]) ? predicted[i] : tracks_[i].pixel);
+        if (auto ok = guided_.match(descriptors_, pixels_, found_, matches_); !ok) return ok;
         for (const cv::DMatch& m : matches_) {
             if (feature_taken[m.trainIdx]) continue;
             feature_taken[m.trainIdx] = 1;
@@ -141,6 +163,7 @@ Status FeatureTracks::associate(const std::vector<cv::Point2f>& predicted) {
         if (!bearing) continue;
         Track& t = next.emplace_back(std::move(tracks_[i]));
         t.bearing = *bearing;
+        t.flow = p - t.pixel;
         t.pixel = p;
         ++t.age;
         next_descriptors.push_back(found_.descriptors.row(j));

@@ -9,8 +9,9 @@
 //     descriptors to them: first by guided matching around a predicted pixel (the projection of the track's map
 //     point through the predicted pose), then by descriptor matching (ratio test or cross-check) for the rest.
 // Features that continue no track start new ones. Per frame:
-//     tracks.find(image);                 // detection, or optical flow plus detection in the gaps
-//     tracks.associate(predicted_pixels); // descriptor matching (nothing to do for a tracking front-end)
+//     tracks.find(image, max, predicted); // detection, or optical flow from the predicted pixels plus detection
+//                                         // in the gaps
+//     tracks.associate(predicted);        // descriptor matching (nothing to do for a tracking front-end)
 #include <limits>
 #include <optional>
 #include <vector>
@@ -31,6 +32,7 @@ inline constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
 
 struct Track {
     cv::Point2f pixel;                 ///< in the newest frame
+    cv::Point2f flow;                  ///< its move into the newest frame [px]; zero in the frame it was born
     Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();           ///< unit bearing in the newest frame
     int age = 0;                       ///< frames it has been followed; 0 in the frame it was born
     PointId point = kNoPoint;          ///< its map point, when it has one
@@ -50,10 +52,13 @@ public:
                   const CameraModel& camera, double min_corner_distance_px);
 
     /// Detection (describing front-ends), or optical flow of every track plus corners in the gaps (tracking ones),
-    /// keeping at most `max_tracks` tracks (the oldest).
-    Status find(const cv::Mat& image, int max_tracks);
+    /// keeping at most `max_tracks` tracks (the oldest). `predicted` holds one pixel per track in the new image
+    /// (non-finite where there is no prediction), or is empty; the flow starts there, and where there is none, at
+    /// the track's pixel moved by its last flow.
+    Status find(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted);
     /// Describing front-ends: continues tracks by matching, starts tracks from the unmatched features. `predicted`
-    /// holds one pixel per track (non-finite where there is no prediction). Tracks that found no feature end.
+    /// is as for find(); a track without a prediction is searched for around its pixel. Tracks that found no
+    /// feature end.
     Status associate(const std::vector<cv::Point2f>& predicted);
 
     std::vector<Track>& tracks() { return tracks_; }
@@ -71,7 +76,7 @@ private:
     bool tracking() const { return front_end_.tracker() != nullptr; }
     /// Starts a track at `pixel`; false when the camera gives it no bearing.
     bool start_track(const cv::Point2f& pixel, std::vector<Track>& into);
-    Status flow(const cv::Mat& image, int max_tracks);
+    Status flow(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted);
 
     FeatureFrontEnd& front_end_;
     const DescriptorMatcher& matcher_;
@@ -87,6 +92,7 @@ private:
     Features track_features_;
     std::vector<cv::DMatch> matches_;
     std::vector<cv::Point2f> pixels_;
+    std::vector<cv::Point2f> guesses_;
     TrackedPoints flowed_;
     cv::Mat mask_;
 };

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 
 #include <kuupvo/build_features.hpp>
@@ -159,12 +160,12 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         REQUIRE(tracker != nullptr);
 
         // The first image has none before it: every point is lost.
-        REQUIRE(tracker->track(first, points, tracked).ok());
+        REQUIRE(tracker->track(first, points, {}, tracked).ok());
         REQUIRE(tracked.points.size() == points.size());
         CHECK(std::count(tracked.found.begin(), tracked.found.end(), 1) == 0);
 
         // Into the same image, every point stays where it is.
-        REQUIRE(tracker->track(first, points, tracked).ok());
+        REQUIRE(tracker->track(first, points, {}, tracked).ok());
         REQUIRE(tracked.points.size() == points.size());
         double worst = 0;
         for (std::size_t i = 0; i < points.size(); ++i)
@@ -173,7 +174,7 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         CHECK(worst < 0.05);
 
         // Into the next frame (the car moved 1.2 m): most are found, and those agree with one motion.
-        REQUIRE(tracker->track(second, points, tracked).ok());
+        REQUIRE(tracker->track(second, points, {}, tracked).ok());
         std::vector<cv::Point2f> a, b;
         for (std::size_t i = 0; i < points.size(); ++i) {
             if (!tracked.found[i]) continue;
@@ -191,16 +192,64 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         config.klt.forward_backward_px = 0;
         auto unchecked = kuupvo::vo::create_front_end(config);
         REQUIRE(unchecked.ok());
-        REQUIRE((*unchecked)->tracker()->track(first, {}, tracked).ok());
-        REQUIRE((*unchecked)->tracker()->track(second, points, tracked).ok());
+        REQUIRE((*unchecked)->tracker()->track(first, {}, {}, tracked).ok());
+        REQUIRE((*unchecked)->tracker()->track(second, points, {}, tracked).ok());
         const auto passed = std::count(tracked.found.begin(), tracked.found.end(), 1);
         CHECK(static_cast<std::size_t>(passed) > a.size());
 
         // After forget() the tracker has no image to follow the points from.
         (*unchecked)->tracker()->forget();
-        REQUIRE((*unchecked)->tracker()->track(second, points, tracked).ok());
+        REQUIRE((*unchecked)->tracker()->track(second, points, {}, tracked).ok());
         CHECK(std::count(tracked.found.begin(), tracked.found.end(), 1) == 0);
     }
+}
+
+TEST_CASE("features: KLT from guesses finds what the full search finds, also when the guesses are wrong" *
+          doctest::skip(!kuupvo::test::has_kitti())) {
+    const cv::Mat first = kuupvo::test::kitti_frame(0), second = kuupvo::test::kitti_frame(1);
+    const FeaturesConfig config = config_for(FrontEndType::klt);
+    auto front_end = kuupvo::vo::create_front_end(config);
+    REQUIRE(front_end.ok());
+    Features features;
+    REQUIRE((*front_end)->detect(first, cv::Mat(), features).ok());
+    std::vector<cv::Point2f> points;
+    cv::KeyPoint::convert(features.keypoints, points);
+    auto follow = [&](const std::vector<cv::Point2f>& guesses) {
+        auto fresh = kuupvo::vo::create_front_end(config);
+        REQUIRE(fresh.ok());
+        kuupvo::vo::TrackedPoints tracked;
+        REQUIRE((*fresh)->tracker()->track(first, {}, {}, tracked).ok());
+        REQUIRE((*fresh)->tracker()->track(second, points, guesses, tracked).ok());
+        return tracked;
+    };
+    const kuupvo::vo::TrackedPoints full = follow({});
+    const auto found_full = std::count(full.found.begin(), full.found.end(), 1);
+    REQUIRE(found_full > 0.6 * static_cast<double>(points.size()));
+
+    // Guessed at the answer: the short search finds the same points at the same pixels.
+    std::vector<cv::Point2f> guesses = full.points;
+    const kuupvo::vo::TrackedPoints good = follow(guesses);
+    int same = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+        if (full.found[i] && good.found[i] && cv::norm(good.points[i] - full.points[i]) < 0.1) ++same;
+    CHECK(same > 0.97 * static_cast<double>(found_full));
+
+    // Guessed 40 px off, or not at all (non-finite): the full search from the start takes over.
+    for (cv::Point2f& g : guesses) g += cv::Point2f(40, 0);
+    guesses[0] = cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0);
+    const kuupvo::vo::TrackedPoints wrong = follow(guesses);
+    const auto found_wrong = std::count(wrong.found.begin(), wrong.found.end(), 1);
+    CHECK(found_wrong > 0.97 * static_cast<double>(found_full));
+    CHECK(wrong.found[0] == full.found[0]);
+
+    // One guess per point, or none.
+    auto fresh = kuupvo::vo::create_front_end(config);
+    REQUIRE(fresh.ok());
+    kuupvo::vo::TrackedPoints tracked;
+    REQUIRE((*fresh)->tracker()->track(first, {}, {}, tracked).ok());
+    const auto r = (*fresh)->tracker()->track(second, points, {points[0]}, tracked);
+    CHECK(!r.ok());
+    CHECK(r.message() == "klt: 1 guesses for " + std::to_string(points.size()) + " points");
 }
 
 TEST_CASE("features: bad input is an error naming the front-end") {
@@ -221,13 +270,13 @@ TEST_CASE("features: bad input is an error naming the front-end") {
     REQUIRE(klt.ok());
     kuupvo::vo::TrackedPoints tracked;
     auto* tracker = (*klt)->tracker();
-    REQUIRE(tracker->track(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked).ok());
-    r = tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked);
+    REQUIRE(tracker->track(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, {}, tracked).ok());
+    r = tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, {}, tracked);
     REQUIRE_FALSE(r.ok());
     CHECK(r.message() == "klt: the image is 40x30, the one before 40x40");
     // The new size is kept: the next image of that size is tracked again.
-    CHECK(tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, tracked).ok());
-    r = tracker->track(cv::Mat(), {{1, 1}}, tracked);
+    CHECK(tracker->track(cv::Mat(30, 40, CV_8UC1, cv::Scalar(0)), {{1, 1}}, {}, tracked).ok());
+    r = tracker->track(cv::Mat(), {{1, 1}}, {}, tracked);
     REQUIRE_FALSE(r.ok());
     CHECK(r.message() == "klt: the image is empty");
 }
