@@ -39,6 +39,15 @@ std::vector<int> cell_counts(const Features& f, cv::Size size, const GridConfig&
 const std::vector<FrontEndType> kAvailable = {FrontEndType::orb, FrontEndType::sift, FrontEndType::akaze,
                                               FrontEndType::brisk, FrontEndType::klt};
 
+// The corners `front_end` detects in `image`, as points to track.
+std::vector<cv::Point2f> detected_points(kuupvo::vo::FeatureFrontEnd& front_end, const cv::Mat& image) {
+    Features features;
+    REQUIRE(front_end.detect(image, cv::Mat(), features).ok());
+    std::vector<cv::Point2f> points;
+    cv::KeyPoint::convert(features.keypoints, points);
+    return points;
+}
+
 }  // namespace
 
 TEST_CASE("features: every front-end finds features spread over the grid of a KITTI frame" *
@@ -151,10 +160,7 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
         config.klt.corners = corners;
         auto front_end = kuupvo::vo::create_front_end(config);
         REQUIRE(front_end.ok());
-        Features features;
-        REQUIRE((*front_end)->detect(first, cv::Mat(), features).ok());
-        std::vector<cv::Point2f> points;
-        cv::KeyPoint::convert(features.keypoints, points);
+        const std::vector<cv::Point2f> points = detected_points(**front_end, first);
         kuupvo::vo::TrackedPoints tracked;
         auto* tracker = (*front_end)->tracker();
         REQUIRE(tracker != nullptr);
@@ -210,10 +216,7 @@ TEST_CASE("features: KLT from guesses finds what the full search finds, also whe
     const FeaturesConfig config = config_for(FrontEndType::klt);
     auto front_end = kuupvo::vo::create_front_end(config);
     REQUIRE(front_end.ok());
-    Features features;
-    REQUIRE((*front_end)->detect(first, cv::Mat(), features).ok());
-    std::vector<cv::Point2f> points;
-    cv::KeyPoint::convert(features.keypoints, points);
+    const std::vector<cv::Point2f> points = detected_points(**front_end, first);
     auto follow = [&](const std::vector<cv::Point2f>& guesses) {
         auto fresh = kuupvo::vo::create_front_end(config);
         REQUIRE(fresh.ok());
