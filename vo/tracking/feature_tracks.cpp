@@ -47,14 +47,14 @@ Status FeatureTracks::find(const cv::Mat& image, int max_tracks, const std::vect
 Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted) {
     // Follow every track into the new image; the lost ones end. The tracker sees every image, also with no
     // tracks, as it keeps each one for the next.
+    // A track born in the last frame has no flow yet to go on: the tracker searches for it without a guess.
+    const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     pixels_.clear();
     guesses_.clear();
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
         const Track& t = tracks_[i];
         pixels_.push_back(t.pixel);
         const bool has_prediction = !predicted.empty() && is_finite(predicted[i]);
-        // A track born in the last frame has no flow yet to go on: the tracker searches for it without a guess.
-        const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
         guesses_.push_back(has_prediction ? predicted[i] : t.age > 0 ? t.pixel + t.flow : none);
     }
     if (auto ok = front_end_.tracker()->track(image, pixels_, guesses_, flowed_); !ok) {
