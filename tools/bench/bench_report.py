@@ -222,7 +222,8 @@ def main():
         "kuupvod's own per-frame stage times (mean ± standard deviation over the frames, ms). 1 core: kuupvod pinned "
         "to CPU 0 with loop.threads 1; all cores: OpenCV's parallel loops on every core, and the capture thread "
         "(image decoding) beside the VO loop, run at the larger scales only (THREADED_SCALES). FPS = 1000 / mean total ms. CPU is the process's CPU time over its wall "
-        "time, all threads. ATE RMSE after Sim(3) alignment (kuupvo-eval), on the same runs.",
+        "time, all threads. ATE RMSE after Sim(3) alignment (kuupvo-eval), on the same runs, of the VO's own trajectory "
+        "(vo.scale off; the realtime runs below keep the default metric scale).",
         "",
     ]
     for sequence, title in SEQUENCE_TITLES.items():

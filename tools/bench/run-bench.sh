@@ -57,7 +57,8 @@ sequence_dir() { # name
 }
 
 # The config of one run: the sequence's base config with the front-end, scale and thread count set, LCM off and a
-# frame ring of its own (a kuupvod running beside the bench, such as the service, keeps the default one). KITTI's
+# frame ring of its own (a kuupvod running beside the bench, such as the service, keeps the default one), and no
+# metric scale. KITTI's
 # base is config/kitti.json (ORB with keyframe matching); KLT follows tracks, so it runs in feature_tracks mode there.
 write_config() { # sequence front_end scale threads file
     /usr/bin/python3 - "$@" "/kuupvo-bench-$$" <<'PY'
@@ -69,6 +70,8 @@ vo.setdefault("features", {})["type"] = front_end
 vo.setdefault("preprocess", {})["downscale"] = 1.0 / float(scale)
 if front_end == "klt":
     vo.setdefault("tracking", {})["mode"] = "feature_tracks"
+# The VO's own trajectory: the metric scale, fitted online, would fold its own error into the front-ends' ATE.
+vo.setdefault("scale", {})["enabled"] = False
 config.setdefault("loop", {})["threads"] = int(threads)
 config["lcm"] = {"enabled": False}
 config["frame_ring"] = {"name": ring}
