@@ -440,11 +440,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
     } else {
         try_initialise();
     }
-    odometry_.reset_counter = resets_;
-    if (odometry_.has_pose)
-        odometry_.quality = pose_quality(odometry_.inliers, odometry_.matches, config_.motion.pnp.min_inliers);
-    if (odometry_.keyframe && !map_.keyframes().empty())
-        map_.points_in_camera(map_.keyframes().back().id, odometry_.keyframe_points_c);
+    complete_frame_result(odometry_, resets_, map_, config_.motion.pnp.min_inliers);
     odometry_.times.motion_ms = elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;

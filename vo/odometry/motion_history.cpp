@@ -37,4 +37,11 @@ double pose_quality(int inliers, int matches, int min_inliers) {
     return std::clamp(share * support, 0.0, 1.0);
 }
 
+void complete_frame_result(Odometry& odometry, std::uint32_t resets, const Map& map, int min_inliers) {
+    odometry.reset_counter = resets;
+    if (odometry.has_pose) odometry.quality = pose_quality(odometry.inliers, odometry.matches, min_inliers);
+    if (odometry.keyframe && !map.keyframes().empty())
+        map.points_in_camera(map.keyframes().back().id, odometry.keyframe_points_c);
+}
+
 }  // namespace kuupvo::vo

@@ -1,10 +1,12 @@
 #pragma once
 // What both odometries keep of the motion so far, and the small rules they share: the constant-velocity
 // prediction, the recent speed that sets the scale after a firewall reset, the share of the feature budget a
-// load-shedding level leaves, and the quality figure of a pose.
+// load-shedding level leaves, the quality figure of a pose, and what every frame's result gets at its end.
 #include <cstdint>
 
 #include "common/pose.hpp"
+#include "vo/map/map.hpp"
+#include "vo/pipeline.hpp"
 
 namespace kuupvo::vo {
 
@@ -41,5 +43,9 @@ double feature_share_at_load_level(int level, int max_level);
 
 /// 0..1: the inlier share, scaled down while there are fewer than twice `min_inliers` inliers.
 double pose_quality(int inliers, int matches, int min_inliers);
+
+/// The end of every frame's result: the reset counter, the quality of a pose (pose_quality with the PnP's
+/// `min_inliers`) and, for a keyframe, the newest keyframe's map points in its camera frame.
+void complete_frame_result(Odometry& odometry, std::uint32_t resets, const Map& map, int min_inliers);
 
 }  // namespace kuupvo::vo
