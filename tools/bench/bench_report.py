@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 STAGES = ["preprocess", "features", "matching", "motion", "total"]
 SEQUENCE_TITLES = {
-    "kitti": "kitti-mini-straight (51 frames, 1241x376, 60 m)",
+    "kitti": "kitti-mini-straight (51 frames, 1226x370, 60 m)",
     "synthetic": "synthetic square with four tank turns (kuupvo-synth, 1280x720 fisheye, 160 degrees)",
 }
 # The thesis's tables 4.1 and 4.2: FPS from detection + matching + pose estimation, per detector and scale.
@@ -102,7 +102,7 @@ def speed_table(rows, sequence):
         lines.append(
             f"| {front_end} | {scale:g} | {mode} | {stages} | {row['total']:.2f} ± {row['total_std']:.2f} "
             f"({row['total_median']:.2f}) | {fmt(row['fps'])} | {fmt(row['cpu_percent'], 0)} | "
-            f"{fmt(row['peak_rss_mib'], 0)} | {100 * row['coverage']:.1f} % | {fmt(row.get('ate_m'), 3)} | "
+            f"{fmt(row['peak_rss_mib'], 0)} | {100 * row['coverage']:.1f} % | {fmt(row.get('ate_m'), 4)} | "
             f"{fmt(row.get('ate_percent'), 2, ' %')} |")
     return "\n".join(lines)
 
@@ -198,6 +198,8 @@ def main():
     parser.add_argument("--realtime", required=True, help="the folder of the realtime runs")
     parser.add_argument("--results", required=True, help="where results.md and speed_accuracy.png go")
     parser.add_argument("--repeat", type=int, required=True)
+    parser.add_argument("--finished", required=True, help="when the last run ended (UTC), for the report's head")
+    parser.add_argument("--load", required=True, help="/proc/loadavg's first three figures then")
     args = parser.parse_args()
 
     groups = {}
@@ -210,12 +212,10 @@ def main():
     rows = [(key, combine(groups[key])) for key in keys]
 
     os.makedirs(args.results, exist_ok=True)
-    load = open("/proc/loadavg").read().split()[:3]
     out = [
         "# kuupvo bench (make bench)",
         "",
-        f"Made {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}; OpenCV {opencv_version()}; "
-        f"load average at the end {' '.join(load)}.",
+        f"Runs ended {args.finished} on {machine()}; OpenCV {opencv_version()}; load average then {args.load}.",
         "",
         f"Method: every combination replayed {args.repeat} times at fast pace (every frame, each as soon as the last "
         "is done) after one warm-up run per sequence; the figures are the medians over the repetitions. Times are "

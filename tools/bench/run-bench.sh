@@ -153,5 +153,5 @@ if echo "$sequences" | grep -q synthetic; then
 fi
 
 /usr/bin/python3 tools/bench/bench_report.py --runs "$runs" --realtime "$realtime" --results "$results" \
-    --repeat "$repeat"
+    --repeat "$repeat" --finished "$(date -u '+%Y-%m-%d %H:%M UTC')" --load "$(cut -d' ' -f1-3 /proc/loadavg)"
 echo "bench: wrote $results/results.md and $results/speed_accuracy.png"

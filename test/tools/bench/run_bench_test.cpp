@@ -69,7 +69,7 @@ TEST_CASE("make bench: every combination's runs, their medians in results.md, a 
     CHECK_MESSAGE(report.find("| bogus | 1 | 1 core | no run completed: ") != std::string::npos, report);
     // With two repetitions the median is their mean: the ORB row carries it.
     char ate[32];
-    std::snprintf(ate, sizeof ate, "| %.3f |", (orb_ate[0] + orb_ate[1]) / 2);
+    std::snprintf(ate, sizeof ate, "| %.4f |", (orb_ate[0] + orb_ate[1]) / 2);
     const auto orb_row = report.substr(report.find("| orb | 1 | 1 core | "));
     CHECK_MESSAGE(orb_row.substr(0, orb_row.find('\n')).find(ate) != std::string::npos, orb_row);
     // The thesis's figures are quoted beside this machine's.
