@@ -108,10 +108,12 @@ struct KltConfig {
     int fast_threshold = 20;            ///< FAST intensity threshold [grey levels], 1..255
     double quality_level = 0.01;        ///< Shi-Tomasi: weakest corner kept, relative to the strongest, 1e-6..1
     double min_distance_px = 7;         ///< Shi-Tomasi: closest two corners may be [px], 0..1000
-    int window_px = 15;                 ///< Lucas-Kanade window side [px], odd, 5..101
-    int pyramid_levels = 3;             ///< pyramid levels above the image, 0..8
-    int max_iterations = 30;            ///< Lucas-Kanade iterations per level, 1..1000
-    double epsilon = 0.01;              ///< Lucas-Kanade stops when a step is below this [px], 1e-6..10
+    // An 11 px window over 4 levels reaches farther (about 5 * 2^4 = 80 px) than 15 px over 3 (56 px) and costs about
+    // half; iterations past 10, or steps below 0.03 px, moved no pose on KITTI or the rendered drives.
+    int window_px = 11;                 ///< Lucas-Kanade window side [px], odd, 5..101
+    int pyramid_levels = 4;             ///< pyramid levels above the image, 0..8
+    int max_iterations = 10;            ///< Lucas-Kanade iterations per level, 1..1000
+    double epsilon = 0.03;              ///< Lucas-Kanade stops when a step is below this [px], 1e-6..10
     /// A point tracked back must land this close to its start [px], 0..100; 0 skips the backward pass (faster,
     /// but only Lucas-Kanade's own status then rejects lost points).
     double forward_backward_px = 1.0;
@@ -119,6 +121,11 @@ struct KltConfig {
     /// needs no coarse levels, which cost as much as the fine one; a point it loses is searched again from its start
     /// through every level.
     int guided_pyramid_levels = 1;
+    /// Lucas-Kanade window side of the search from a predicted pixel and of the backward check [px], odd, 5..101, at
+    /// most window_px. Both start next to their answer, where a small window finds it as well as a large one, and
+    /// the cost grows with the window's area (9 against 15 px: a third). The search from a point's start keeps
+    /// window_px: it must tell its feature apart over a long way.
+    int guided_window_px = 9;
     /// Pyramid levels of the backward pass, 0..8. It starts from the point's start, where a consistent track lands,
     /// so it needs no coarse levels to find it; a track that slid off its feature still drifts away from there.
     int backward_pyramid_levels = 1;
@@ -138,6 +145,9 @@ void describe(V& v, KltConfig& c) {
     v.field("epsilon", c.epsilon, config::Range<double>{1e-6, 10.0});
     v.field("forward_backward_px", c.forward_backward_px, config::Range<double>{0.0, 100.0});
     v.field("guided_pyramid_levels", c.guided_pyramid_levels, config::Range<int>{0, 8});
+    v.field("guided_window_px", c.guided_window_px, config::Range<int>{5, 101});
+    v.check(c.guided_window_px % 2 == 1, "guided_window_px", "must be odd");
+    v.check(c.guided_window_px <= c.window_px, "guided_window_px", "must be at most window_px");
     v.field("backward_pyramid_levels", c.backward_pyramid_levels, config::Range<int>{0, 8});
     v.field("min_eigen_threshold", c.min_eigen_threshold, config::Range<double>{1e-8, 1.0});
 }

@@ -112,25 +112,28 @@ private:
         }
     }
     /// Lucas-Kanade from the previous pyramid into the current one, from `guesses` (when given) through
-    /// guided_pyramid_levels, else from `points` through every level; then the backward check.
+    /// guided_pyramid_levels in the guided window, else from `points` through every level in the full window; then
+    /// the backward check (guided window).
     void follow(const std::vector<cv::Point2f>& points, const std::vector<cv::Point2f>* guesses, cv::Size size,
                 TrackedPoints& out) {
         out.points = guesses != nullptr ? *guesses : points;
         out.found.assign(points.size(), 0);
         if (points.empty()) return;
         const cv::Size window(config_.window_px, config_.window_px);
+        const cv::Size guided_window(config_.guided_window_px, config_.guided_window_px);
         const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.max_iterations,
                                     config_.epsilon);
         const int levels = guesses != nullptr ? std::min(config_.guided_pyramid_levels, config_.pyramid_levels)
                                               : config_.pyramid_levels;
         cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, error_,
-                                 window, levels, stop, guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0,
+                                 guesses != nullptr ? guided_window : window, levels, stop,
+                                 guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0,
                                  config_.min_eigen_threshold);
         const bool checked = config_.forward_backward_px > 0;
         if (checked) {
             back_ = points;
             cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_, error_,
-                                     window, std::min(config_.backward_pyramid_levels, config_.pyramid_levels), stop,
+                                     guided_window, std::min(config_.backward_pyramid_levels, config_.pyramid_levels), stop,
                                      cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
         }
         const cv::Rect2f inside(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));

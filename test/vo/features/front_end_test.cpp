@@ -213,7 +213,9 @@ TEST_CASE("features: KLT follows corners into the next KITTI frame consistently 
 TEST_CASE("features: KLT from guesses finds what the full search finds, also when the guesses are wrong" *
           doctest::skip(!kuupvo::test::has_kitti())) {
     const cv::Mat first = kuupvo::test::kitti_frame(0), second = kuupvo::test::kitti_frame(1);
-    const FeaturesConfig config = config_for(FrontEndType::klt);
+    // One window for both searches: a smaller one settles up to about half a pixel elsewhere on the same feature.
+    FeaturesConfig config = config_for(FrontEndType::klt);
+    config.klt.guided_window_px = config.klt.window_px;
     auto front_end = kuupvo::vo::create_front_end(config);
     REQUIRE(front_end.ok());
     const std::vector<cv::Point2f> points = detected_points(**front_end, first);
