@@ -4,34 +4,14 @@
 #include <cmath>
 #include <unordered_map>
 #include <vector>
+#include <cstdio>
 
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
+
+#include "vo/map/bearing_cost.hpp"
 
 namespace kuupvo::vo {
 namespace {
-
-/// Residual of one observation: focal * (predicted unit bearing - observed unit bearing), the chord between the two
-/// directions, which is the angular error for small errors and stays defined all around the sphere.
-struct BearingResidual {
-    BearingResidual(const Eigen::Vector3d& bearing, double focal_px) : bearing_(bearing), focal_px_(focal_px) {}
-
-    template <class T>
-    bool operator()(const T* camera, const T* point, T* residual) const {
-        // camera: angle-axis of R_c_w (3), then t_c_w (3).
-        T p_c[3];
-        ceres::AngleAxisRotatePoint(camera, point, p_c);
-        for (int k = 0; k < 3; ++k) p_c[k] += camera[3 + k];
-        const T norm_sq = p_c[0] * p_c[0] + p_c[1] * p_c[1] + p_c[2] * p_c[2];
-        if (norm_sq < T(1e-18)) return false;
-        const T norm = ceres::sqrt(norm_sq);
-        for (int k = 0; k < 3; ++k) residual[k] = T(focal_px_) * (p_c[k] / norm - T(bearing_[k]));
-        return true;
-    }
-
-    Eigen::Vector3d bearing_;
-    double focal_px_;
-};
 
 using CameraBlock = std::array<double, 6>;
 
@@ -50,12 +30,15 @@ Pose from_block(const CameraBlock& b) {
     return Pose(q, Eigen::Vector3d(b[3], b[4], b[5])).inverse();
 }
 
+/// The chord between the predicted and the observed unit bearing, times the focal length: about the angular error
+/// in pixels, and defined all around the sphere (the solver's tangent-plane residual is not, past 90 degrees).
 double observation_error_px(const CameraBlock& camera, const Eigen::Vector3d& p_w, const Eigen::Vector3d& bearing,
                             double focal_px) {
-    const BearingResidual residual(bearing, focal_px);
-    std::array<double, 3> r{};
-    if (!residual(camera.data(), p_w.data(), r.data())) return 1e9;
-    return std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    const Pose T_c_w = from_block(camera).inverse();
+    const Eigen::Vector3d p_c = T_c_w * p_w;
+    const double norm = p_c.norm();
+    if (!(norm > 1e-9)) return 1e9;
+    return focal_px * (p_c / norm - bearing.normalized()).norm();
 }
 
 }  // namespace
@@ -84,13 +67,15 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         const Eigen::Vector3d p_w(block.p[0], block.p[1], block.p[2]);
         for (const Observation& o : map.point(block.id)->observations) {
             CameraBlock& camera = cameras.at(o.keyframe);
-            auto* cost = new ceres::AutoDiffCostFunction<BearingResidual, 3, 6, 3>(new BearingResidual(o.bearing, focal_px));
-            problem.AddResidualBlock(cost, loss, camera.data(), block.p.data());
             const double e = observation_error_px(camera, p_w, o.bearing, focal_px);
+            // 90 degrees or more off (a chord of sqrt(2)): outside the residual's domain, and removed below.
+            if (!(e < std::sqrt(2.0) * focal_px)) continue;
+            problem.AddResidualBlock(new TangentBearingCost(o.bearing, focal_px), loss, camera.data(), block.p.data());
             initial_sq += e * e;
             ++report.observations;
         }
     }
+    if (report.observations == 0) return report;
     report.points = static_cast<int>(point_blocks.size());
     const int fixed = std::min(config.fixed_keyframes, static_cast<int>(keyframes.size()));
     for (int k = 0; k < static_cast<int>(keyframes.size()); ++k) {
@@ -134,6 +119,7 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         if (obs.empty()) map.remove_point(block.id);
     }
     report.final_rms_px = kept > 0 ? std::sqrt(final_sq / kept) : 0.0;
+    fprintf(stderr, "BASTAT obs %d it %d init %.3f final %.3f removed %d term %d cost %.3f->%.3f\n", report.observations, report.iterations, report.initial_rms_px, report.final_rms_px, report.removed_observations, (int)summary.termination_type, summary.initial_cost, summary.final_cost);
     return report;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Local bundle adjustment over the map's sliding window (Ceres): the keyframe poses and the points seen by at least
-// two window keyframes are refined together on the angular reprojection error (times the focal length, so the robust
+// two window keyframes are refined together on the bearing error in the observed bearing's tangent plane
+// (vo/map/bearing_cost.hpp; times the focal length, so the robust
 // loss and the outlier threshold are in pixels). The oldest vo.ba.fixed_keyframes poses stay fixed: a monocular map
 // has a 7-dof gauge (pose and scale), which two fixed poses hold. Rotations are angle-axis parameter blocks without a
 // local parameterisation or manifold, so the code builds with Ceres 2.0 through 2.2 alike.

@@ -21,6 +21,13 @@ inline double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) 
     return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+/// The cross-product matrix: skew(a) * b = a x b.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+}
+
 /// Median of a vector's values (reorders it); 0 for an empty vector.
 double median_in_place(std::vector<double>& values);
 

@@ -17,13 +17,6 @@ namespace {
 /// rover's near-planar ground misled it, the prediction keeps far more points (measured on kuupvo-synth drives).
 constexpr double kPriorMargin = 1.3;
 
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-    Eigen::Matrix3d m;
-    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-    return m;
-}
-
 Pose exp_se3_left(const Eigen::Matrix<double, 6, 1>& xi, const Pose& T) {
     const Eigen::Vector3d omega = xi.head<3>();
     const double angle = omega.norm();
