@@ -8,6 +8,7 @@
 //     if (PointTracker* t = front_end.tracker()) t->track(current, points, tracked);  // trackers only
 //     front_end.detect(current, mask_of_points_already_tracked, features);           // all
 // Front-ends are made by name through the table in front_end_factory.cpp.
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -28,6 +29,9 @@ struct TrackedPoints {
     std::vector<cv::Point2f> points;   ///< position in the current image [px], one per input point
     std::vector<std::uint8_t> found;   ///< 1 where the point was followed reliably, 0 where it was lost
 };
+
+/// A pixel with both coordinates finite: a guess or prediction that exists (NaN marks none).
+inline bool is_finite(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
 /// Follows points from one image into the next (sparse optical flow). The tracker keeps what it prepared from the
 /// image of its last call (an image pyramid), so that each frame is prepared once, not twice.

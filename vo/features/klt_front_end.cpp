@@ -77,8 +77,7 @@ public:
         try {
             // The points with a guess: a short search from it. The others, and those the short search lost (a guess
             // is wrong when the motion changes), the full search from their start.
-            select(points, [&](std::size_t i) { return guessed && std::isfinite(guesses[i].x) &&
-                                                       std::isfinite(guesses[i].y); });
+            select(points, [&](std::size_t i) { return guessed && is_finite(guesses[i]); });
             selected_guesses_.clear();
             for (const std::size_t i : selected_) selected_guesses_.push_back(guesses[i]);
             follow(selected_points_, &selected_guesses_, current.size(), followed_);

@@ -26,12 +26,6 @@ bool FeatureTracks::start_track(const cv::Point2f& pixel, std::vector<Track>& in
     return true;
 }
 
-namespace {
-
-bool is_finite(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
-
-}  // namespace
-
 Status FeatureTracks::find(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted) {
     features_found_ = 0;
     continued_ = 0;
