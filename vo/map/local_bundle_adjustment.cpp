@@ -4,7 +4,6 @@
 #include <cmath>
 #include <unordered_map>
 #include <vector>
-#include <cstdio>
 
 #include <ceres/ceres.h>
 
@@ -22,19 +21,26 @@ CameraBlock to_block(const Pose& T_w_c) {
     return {r.x(), r.y(), r.z(), T_c_w.translation().x(), T_c_w.translation().y(), T_c_w.translation().z()};
 }
 
-Pose from_block(const CameraBlock& b) {
+/// T_c_w of a camera block.
+Pose camera_from_world(const CameraBlock& b) {
     const Eigen::Vector3d r(b[0], b[1], b[2]);
     const double angle = r.norm();
     const Eigen::Quaterniond q = angle < 1e-15 ? Eigen::Quaterniond::Identity()
                                                : Eigen::Quaterniond(Eigen::AngleAxisd(angle, r / angle));
-    return Pose(q, Eigen::Vector3d(b[3], b[4], b[5])).inverse();
+    return Pose(q, Eigen::Vector3d(b[3], b[4], b[5]));
+}
+
+/// T_c_w of every camera block, converted once for all the observations that use it.
+std::unordered_map<KeyframeId, Pose> cameras_from_world(const std::unordered_map<KeyframeId, CameraBlock>& cameras) {
+    std::unordered_map<KeyframeId, Pose> poses;
+    for (const auto& [id, block] : cameras) poses.emplace(id, camera_from_world(block));
+    return poses;
 }
 
 /// The chord between the predicted and the observed unit bearing, times the focal length: about the angular error
 /// in pixels, and defined all around the sphere (the solver's tangent-plane residual is not, past 90 degrees).
-double observation_error_px(const CameraBlock& camera, const Eigen::Vector3d& p_w, const Eigen::Vector3d& bearing,
+double observation_error_px(const Pose& T_c_w, const Eigen::Vector3d& p_w, const Eigen::Vector3d& bearing,
                             double focal_px) {
-    const Pose T_c_w = from_block(camera).inverse();
     const Eigen::Vector3d p_c = T_c_w * p_w;
     const double norm = p_c.norm();
     if (!(norm > 1e-9)) return 1e9;
@@ -60,6 +66,7 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         if (point.observations.size() >= 2) point_blocks.push_back({id, {point.p_w.x(), point.p_w.y(), point.p_w.z()}});
     if (point_blocks.empty() || keyframes.size() < 2) return report;
 
+    const std::unordered_map<KeyframeId, Pose> initial_T_c_w = cameras_from_world(cameras);
     ceres::Problem problem;
     ceres::LossFunction* loss = new ceres::HuberLoss(config.huber_px);  // owned by the problem
     double initial_sq = 0;
@@ -67,7 +74,7 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         const Eigen::Vector3d p_w(block.p[0], block.p[1], block.p[2]);
         for (const Observation& o : map.point(block.id)->observations) {
             CameraBlock& camera = cameras.at(o.keyframe);
-            const double e = observation_error_px(camera, p_w, o.bearing, focal_px);
+            const double e = observation_error_px(initial_T_c_w.at(o.keyframe), p_w, o.bearing, focal_px);
             // 90 degrees or more off (a chord of sqrt(2)): outside the residual's domain, and removed below.
             if (!(e < std::sqrt(2.0) * focal_px)) continue;
             problem.AddResidualBlock(new TangentBearingCost(o.bearing, focal_px), loss, camera.data(), block.p.data());
@@ -98,7 +105,8 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
     report.initial_rms_px = std::sqrt(initial_sq / report.observations);
 
     // Write back, then drop what still does not fit.
-    for (const Keyframe& k : keyframes) map.keyframe(k.id)->T_w_c = from_block(cameras.at(k.id));
+    const std::unordered_map<KeyframeId, Pose> final_T_c_w = cameras_from_world(cameras);
+    for (const Keyframe& k : keyframes) map.keyframe(k.id)->T_w_c = final_T_c_w.at(k.id).inverse();
     double final_sq = 0;
     int kept = 0;
     for (const PointBlock& block : point_blocks) {
@@ -106,7 +114,7 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         point->p_w = Eigen::Vector3d(block.p[0], block.p[1], block.p[2]);
         auto& obs = point->observations;
         for (auto it = obs.begin(); it != obs.end();) {
-            const double e = observation_error_px(cameras.at(it->keyframe), point->p_w, it->bearing, focal_px);
+            const double e = observation_error_px(final_T_c_w.at(it->keyframe), point->p_w, it->bearing, focal_px);
             if (e > config.outlier_px) {
                 it = obs.erase(it);
                 ++report.removed_observations;
@@ -119,7 +127,6 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         if (obs.empty()) map.remove_point(block.id);
     }
     report.final_rms_px = kept > 0 ? std::sqrt(final_sq / kept) : 0.0;
-    fprintf(stderr, "BASTAT obs %d it %d init %.3f final %.3f removed %d term %d cost %.3f->%.3f\n", report.observations, report.iterations, report.initial_rms_px, report.final_rms_px, report.removed_observations, (int)summary.termination_type, summary.initial_cost, summary.final_cost);
     return report;
 }
 
