@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <functional>
 #include <optional>
 #include <vector>
 
+#include "test/support/slip_episodes.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "tools/synth/sequence.hpp"
 #include "vo/motion/bearing_geometry.hpp"
@@ -144,13 +144,7 @@ struct MetricRun {
             estimator.add_wheel(WheelOdometrySample{odometry.capture_time, distance});
         }
         const vo::MetricOdometry& metric = estimator.update(odometry);
-        const double t = odometry.capture_time.seconds();
-        if (metric.slip.slipping && !slip_start) slip_start = t;
-        if (metric.slip.slipping) last_slipping = t;
-        if (!metric.slip.slipping && slip_start) {
-            slips.emplace_back(*slip_start, last_slipping);
-            slip_start.reset();
-        }
+        slips.add(odometry.capture_time.seconds(), metric.slip.slipping);
         if (!metric.has_pose) return;
         trajectory.poses.push_back(metric.T_w_c);
         trajectory.stamps.push_back(odometry.capture_time);
@@ -166,9 +160,7 @@ struct MetricRun {
     bool wheels;
     vo::ScaleEstimator estimator{vo::ScaleConfig{}};
     Trajectory trajectory;
-    std::vector<std::pair<double, double>> slips;
-    std::optional<double> slip_start;
-    double last_slipping = 0;
+    test::SlipEpisodeRecorder slips;
 };
 }  // namespace
 
@@ -178,12 +170,12 @@ TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) on
     params.wheel_odometry.slip_sigma = 0.05;
     params.wheel_odometry.slip_episode_share = 0.1;
     MetricRun with_wheels(true), height_only(false);
-    std::vector<std::pair<double, double>> true_slips;
+    std::vector<test::SlipEpisode> true_slips;
     const DriveResult result = drive(params, vo::PipelineConfig{},
                                      [&](const synth::Sequence& sequence, int i, const vo::Odometry& odometry) {
                                          if (i == 0)
                                              for (const auto& e : sequence.slip_episodes())
-                                                 true_slips.emplace_back(e.start_s, e.end_s);
+                                                 true_slips.push_back({e.start_s, e.end_s});
                                          with_wheels.add(sequence, i, odometry);
                                          height_only.add(sequence, i, odometry);
                                      });
@@ -193,19 +185,13 @@ TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) on
     MESSAGE("wheels + height: ATE " << 100 * wheels_ate << " % of the path, " << fused.metres_per_unit << " m/unit ("
             << vo::scale_source_name(fused.source) << ", " << fused.wheel_measurements << " wheel and "
             << fused.height_measurements << " height measurements); height only: " << 100 * height_ate << " %; "
-            << true_slips.size() << " slip episodes, " << with_wheels.slips.size() << " detected");
+            << true_slips.size() << " slip episodes, " << with_wheels.slips.episodes().size() << " detected");
     CHECK(fused.scale_is_metric);
     CHECK(wheels_ate <= 0.02);
     CHECK(height_only.estimator.last().scale_is_metric);
     CHECK(height_only.estimator.last().source == vo::ScaleSource::camera_height);
     CHECK(height_ate <= 0.04);
-    CHECK(height_only.slips.empty());
+    CHECK(height_only.slips.episodes().empty());
     REQUIRE(!true_slips.empty());
-    CHECK(with_wheels.slips.size() == true_slips.size());
-    for (const auto& [start, end] : true_slips) {
-        bool found = false;
-        for (const auto& [seen_start, seen_end] : with_wheels.slips)
-            found = found || (std::abs(seen_start - start) <= 1.0 && std::abs(seen_end - end) <= 1.0);
-        CHECK_MESSAGE(found, "slip episode " << start << " .. " << end << " s not detected within 1 s");
-    }
+    test::check_slips_found_within_1s(true_slips, with_wheels.slips.episodes());
 }

@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "test/support/slip_episodes.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "tools/synth/sequence.hpp"
 #include "vo/motion/bearing_geometry.hpp"
@@ -19,13 +20,9 @@ using namespace kuupvo;
 
 namespace {
 
-struct Episode {
-    double start_s, end_s;
-};
-
 struct SimulatedRun {
     Trajectory reference, estimate;
-    std::vector<Episode> true_slips, detected_slips;
+    std::vector<test::SlipEpisode> true_slips, detected_slips;
     vo::MetricOdometry last;
     bool metric_at_end = false;
     double longest_held_s = 0;        ///< the longest the scale went without a new measurement
@@ -63,8 +60,7 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
     Pose previous_truth = seq.camera_pose(0);
     Eigen::Vector3d unseen_motion = Eigen::Vector3d::Zero();  // camera motion during a turn, shown after it
     int frames_since_keyframe = 0;
-    bool in_episode = false;
-    double slip_start = 0, last_slipping = 0;
+    test::SlipEpisodeRecorder slips;
     for (int k = 0; k < seq.frames(); ++k) {
         const double t = seq.time(k);
         const Timestamp stamp = Timestamp::from_seconds(t);
@@ -122,15 +118,9 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
             run.longest_held_driving_s = std::max(run.longest_held_driving_s, metric.held_s);
         run.estimate.poses.push_back(metric.T_w_c);
         run.estimate.stamps.push_back(stamp);
-        if (metric.slip.slipping) {
-            if (!in_episode) slip_start = t;
-            in_episode = true;
-            last_slipping = t;
-        } else if (in_episode) {
-            run.detected_slips.push_back({slip_start, last_slipping});
-            in_episode = false;
-        }
+        slips.add(t, metric.slip.slipping);
     }
+    run.detected_slips = slips.episodes();
     run.last = estimator.last();
     return run;
 }
@@ -142,17 +132,6 @@ double ate_share_of_path(const SimulatedRun& run, double* path = nullptr) {
     REQUIRE_MESSAGE(report.ok(), report.message());
     if (path) *path = report->ref_path_length_m;
     return report->ape_translation_m.rmse / report->ref_path_length_m;
-}
-
-/// As many episodes detected as there were, and each true one found with its start and end within 1 s.
-void check_slips_found_within_1s(const SimulatedRun& run) {
-    CHECK(run.detected_slips.size() == run.true_slips.size());
-    for (const Episode& truth : run.true_slips) {
-        bool found = false;
-        for (const Episode& seen : run.detected_slips)
-            found = found || (std::abs(seen.start_s - truth.start_s) <= 1.0 && std::abs(seen.end_s - truth.end_s) <= 1.0);
-        CHECK_MESSAGE(found, "slip episode " << truth.start_s << " .. " << truth.end_s << " s not detected within 1 s");
-    }
 }
 
 }  // namespace
@@ -173,7 +152,7 @@ TEST_CASE("scale estimator: wheels and camera height on a simulated square drive
     // The drifting unit ends at 0.13 m.
     CHECK(run.last.metres_per_unit == doctest::Approx(0.13).epsilon(0.05));
     REQUIRE(run.true_slips.size() >= 2);
-    check_slips_found_within_1s(run);
+    test::check_slips_found_within_1s(run.true_slips, run.detected_slips);
 }
 
 TEST_CASE("scale estimator: wheels and camera height on a simulated figure8 drive: ATE (SE3) within 2 % of the "
@@ -191,7 +170,7 @@ TEST_CASE("scale estimator: wheels and camera height on a simulated figure8 driv
     CHECK(height_ate <= 0.04);
     CHECK(height.last.scale_is_metric);
     REQUIRE(!fused.true_slips.empty());
-    check_slips_found_within_1s(fused);
+    test::check_slips_found_within_1s(fused.true_slips, fused.detected_slips);
 }
 
 TEST_CASE("scale estimator: the camera height alone on a simulated square drive: ATE (SE3) within 4 % of the "
