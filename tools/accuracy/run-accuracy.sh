@@ -89,18 +89,27 @@ print(f"| {name} | {front_end} | {frames} | {r['poses']['paired']} | {100 * r['c
 PY
 }
 
+# The config of one run, printed: FILE, or without one the JSON text DEFAULT, with the top-level blocks of OVERRIDE
+# replacing its own; offline: no LCM, and a frame ring of its own, so that a kuupvod running beside it (the service)
+# does not get in the way.
+offline_config() { # file default override
+    /usr/bin/python3 - "$1" "$2" "$3" "/kuupvo-accuracy-$$" <<'PY'
+import json, sys
+file, default, override, ring = sys.argv[1:5]
+config = json.load(open(file)) if file else json.loads(default)
+config.update(json.loads(override))
+config.setdefault("lcm", {})["enabled"] = False
+config.setdefault("frame_ring", {})["name"] = ring
+print(json.dumps(config, indent=2))
+PY
+}
+
 run_one() { # name sequence_dir front_end [config]
     name="$1"; sequence="$2"; front_end="$3"; config="${4:-}"
     dir="$out/$name-$front_end"
     mkdir -p "$dir"
-    # Offline like the scale runs below: no LCM, a frame ring of its own. A given config keeps its front-end.
-    /usr/bin/python3 - "$config" "$front_end" "/kuupvo-accuracy-$$" > "$dir/config.json" <<'PY'
-import json, sys
-config = json.load(open(sys.argv[1])) if sys.argv[1] else {"vo": {"features": {"type": sys.argv[2]}}}
-config.setdefault("lcm", {})["enabled"] = False
-config.setdefault("frame_ring", {})["name"] = sys.argv[3]
-print(json.dumps(config, indent=2))
-PY
+    # A given config keeps its front-end.
+    offline_config "$config" "{\"vo\": {\"features\": {\"type\": \"$front_end\"}}}" '{}' > "$dir/config.json"
     echo "accuracy: $name with $front_end"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         > "$dir/summary.txt"
@@ -137,17 +146,9 @@ run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_perc
     name="$1"; sequence="$2"; sources="$3"; ate_bound="$4"; scale_bound="$5"; config="${6:-}"
     dir="$out/scale-$name-$sources"
     mkdir -p "$dir"
-    # Offline: no LCM, and a frame ring of its own, so that a kuupvod running beside it (the service) does not get in
-    # the way.
-    /usr/bin/python3 - "$config" "$sources" "/kuupvo-accuracy-$$" > "$dir/config.json" <<'PY'
-import json, sys
-config = json.load(open(sys.argv[1])) if sys.argv[1] else {}
-if sys.argv[2] == "height":
-    config["wheel_odometry"] = {"source": "none"}
-config.setdefault("lcm", {})["enabled"] = False
-config.setdefault("frame_ring", {})["name"] = sys.argv[3]
-print(json.dumps(config, indent=2))
-PY
+    without_wheels='{}'
+    [ "$sources" = height ] && without_wheels='{"wheel_odometry": {"source": "none"}}'
+    offline_config "$config" '{}' "$without_wheels" > "$dir/config.json"
     echo "accuracy: scale, $name, $sources"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         --summary-json "$dir/summary.json" > "$dir/summary.txt" 2> "$dir/log.txt"
