@@ -1,8 +1,14 @@
 #include "daemon/wheel_feed.hpp"
 
 #include "capture/replay/wheel_odometry_file.hpp"
+#include "common/log.hpp"
+#include "ipc/lcm_subscriber/receive_check.hpp"
 
 namespace kuupvo::daemon {
+
+namespace {
+constexpr const char* kLog = "kuupvod";
+}
 
 Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& config, const std::string& replay_path,
                                                    ipc::LcmPublisher* lcm, const std::string& channel) {
@@ -34,6 +40,12 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
             if (lcm == nullptr) {
                 return make_error("wheel_odometry.source is \"lcm\" (or \"auto\" live) but lcm.enabled is false: "
                                   "turn LCM on or set wheel_odometry.source to \"none\"");
+            }
+            // A daemon that cannot hear the wheels still has poses to give: it runs on, scaled by the camera
+            // height alone, rather than exit into a restart loop.
+            if (auto receives = ipc::check_lcm_receives(lcm->connection(), lcm->url()); !receives) {
+                log::error(kLog, "wheel odometry off: " + receives.message());
+                return std::unique_ptr<WheelFeed>();
             }
             return std::unique_ptr<WheelFeed>(new LcmWheelFeed(lcm->connection(), channel));
         }

@@ -3,7 +3,7 @@
 # this once the boot is done). kuupvod was installed with `make install` and enabled before the boot; here it
 # meets a real kernel, a real V4L2 device and a real systemd:
 #   1. it started at boot and is active (Type=notify: READY arrived) although /dev/video0 does not exist yet, and
-#      says camera lost;
+#      says camera lost; LCM can receive in it, and an IP filter that stops LCM receiving is reported, not a crash;
 #   2. v4l2loopback is loaded and kuupvo-feed plays the first part of the sequence into /dev/video0 at its frame
 #      rate while kuupvo-listen records the poses (the host computes the ATE from them);
 #   3. the feeder stops: camera lost; it plays the second part: streaming again, with a firewall reset;
@@ -62,6 +62,16 @@ wait_until 10 'systemctl show -P StatusText kuupvod.service | grep -q "^camera l
 check camera-missing-at-boot $? "STATUS: $(unit StatusText)"
 [ "$(unit NRestarts)" = 0 ]
 check no-restart-while-missing $? "NRestarts $(unit NRestarts) after $(cut -d' ' -f1 /proc/uptime) s without a camera"
+
+# LCM's receive path: kuupvod's wheel-odometry subscription passed LCM's self test. Where an IP filter keeps LCM
+# from receiving, kuupvo-listen says so and exits 1 (LCM 1.3.1 itself would abort in its handle call).
+! grep -q "LCM self test failed" /tmp/boot-journal.txt && grep -q "wheel odometry from LCM" /tmp/boot-journal.txt
+check lcm-receives $? "$(grep -m1 -e 'LCM self test failed' -e 'wheel odometry' /tmp/boot-journal.txt)"
+systemd-run --wait --pipe --quiet -p IPAddressDeny=any -p RuntimeMaxSec=60 /usr/local/bin/kuupvo-listen \
+    > "$out/listen-filtered.txt" 2>&1
+filtered_rc=$?
+[ "$filtered_rc" -eq 1 ] && grep -q "LCM cannot receive" "$out/listen-filtered.txt"
+check lcm-filtered-reported $? "kuupvo-listen under IPAddressDeny=any: exit $filtered_rc, $(grep -m1 'cannot' "$out/listen-filtered.txt")"
 
 # 2. The camera appears: v4l2loopback, fed with the first part of the sequence.
 # exclusive_caps=0: the node stays an output device while kuupvod holds it open, so the feeder can come back.

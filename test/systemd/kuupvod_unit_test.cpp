@@ -70,12 +70,14 @@ TEST_CASE("systemd unit: the settings the daemon relies on are there") {
     for (const char* line : {"Type=notify", "Restart=on-failure", "User=kuupvo", "SupplementaryGroups=video",
                              "ConfigurationDirectory=kuupvo", "ProtectSystem=strict", "ReadWritePaths=/dev/shm",
                              "RemoveIPC=no", "RestrictAddressFamilies=AF_UNIX AF_INET AF_NETLINK",
-                             "IPAddressAllow=localhost multicast", "DeviceAllow=char-video4linux rw",
+                             "DeviceAllow=char-video4linux rw",
                              "DeviceAllow=char-media rw",
                              "ExecStart=@bindir@/kuupvod --config /etc/kuupvo/kuupvod.json"}) {
         CHECK_MESSAGE(unit.find(std::string("\n") + line + "\n") != std::string::npos, line);
     }
     CHECK(unit.find("DynamicUser=yes") == std::string::npos);
+    // An IP address filter blocks LCM's receive path (its self test) and so the wheel odometry: the unit's comment.
+    CHECK(unit.find("\nIPAddressDeny=") == std::string::npos);
     const auto watchdog = unit.find("\nWatchdogSec=");
     REQUIRE(watchdog != std::string::npos);
     CHECK(std::strtod(unit.c_str() + watchdog + 13, nullptr) > 0);

@@ -12,6 +12,7 @@
 #include "common/trajectory/trajectory_io.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "ipc/lcm_subscriber/receive_check.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
 #include "tools/listen/listen_tally.hpp"
 
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
     const std::string url = ipc::resolve_lcm_url(options.lcm_url.empty() ? config->lcm.url : options.lcm_url);
     lcm::LCM lcm(url);
     if (!lcm.good()) return fail("LCM cannot open '" + url + "'");
+    if (auto receives = ipc::check_lcm_receives(lcm, url); !receives) return fail(receives.message());
 
     listen::ListenTally tally;
     Trajectory tracked;
