@@ -48,7 +48,7 @@ if [ ! -f "$sequence/params.json" ]; then
 fi
 
 say "VM image"
-image=$("$here/build-image.sh" "$cache" "$bin/kuupvod" "$bin/kuupvo-feed" "$bin/kuupvo-listen" "$bin/kuupvo-tests") ||
+image=$("$here/build-image.sh" "$cache") ||
     fail "the VM image could not be built (see the messages above)"
 say "VM image ready: $image"
 
@@ -85,6 +85,22 @@ cp --sparse=always "$image/base.img" "$run/disk.img"
 mount -o loop "$run/disk.img" "$run/root" || fail "cannot loop-mount the VM disk (no loop devices here?)"
 trap 'umount "$run/root" 2>/dev/null || true' EXIT
 cp -a "$install_tree/." "$run/root/"
+# The shared libraries the binaries load, copied from this machine (the same Debian release as the image) where the
+# image has no file of that name: ldd resolves the whole closure here. The image's own copies (libc, libstdc++,
+# systemd's) are kept.
+copied=0
+for library in $(ldd "$bin/kuupvod" "$bin/kuupvo-feed" "$bin/kuupvo-listen" "$bin/kuupvo-tests" |
+                 awk '/=> \// { print $3 }' | sort -u); do
+    [ -e "$run/root$library" ] && continue
+    mkdir -p "$run/root$(dirname "$library")"
+    cp -L "$library" "$run/root$library"
+    copied=$((copied + 1))
+done
+ldconfig -r "$run/root"
+for binary in kuupvod kuupvo-feed kuupvo-listen; do
+    missing=$(chroot "$run/root" ldd "/usr/local/bin/$binary" 2>&1 | grep "not found" || true)
+    [ -z "$missing" ] || fail "$binary cannot load its libraries in the image: $missing"
+done
 python3 - "$sequence/camera.json" "$run/root/etc/kuupvo/kuupvod.json" $width $height $fps <<'EOF'
 import json, sys
 camera_file, config_file, width, height, fps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5])
@@ -115,7 +131,7 @@ cp -r "$sequence" "$run/share/in/sequence"
 # Without its debug information the test binary loads over 9p in seconds rather than minutes under TCG.
 strip --strip-debug -o "$run/share/in/kuupvo-tests" "$bin/kuupvo-tests"
 printf 'FRAMES_A=%s\nFRAMES_B=%s\n' $frames_a $frames_b > "$run/share/in/params.env"
-say "disk ready"
+say "disk ready ($copied shared libraries copied in)"
 
 disk=$run/disk.img
 say "booting the VM under $accel (qemu $(qemu-system-x86_64 -version | head -n 1 | sed 's/.*version //'))"

@@ -1,11 +1,12 @@
 #!/bin/sh
 # Installs the Debian packages kuupvo builds and tests with. With --if-missing it only acts when one is absent,
 # so `make test` can call it every time a fresh build tree is configured. With --system-test it installs what
-# `make system-test` needs instead (qemu, mmdebstrap, mke2fs), which the other targets never ask for.
+# `make system-test` needs instead (qemu, mmdebstrap, mke2fs, the headers of the mirror's current kernel, against
+# which the VM image's v4l2loopback is built), which the other targets never ask for.
 # Works as root, uses sudo otherwise.
 set -eu
 if [ "${1:-}" = "--system-test" ]; then
-    PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs"
+    PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs linux-headers-amd64"
     shift
     set -- --if-missing
 else
