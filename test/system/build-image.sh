@@ -12,7 +12,9 @@
 # copied from this machine into each run's disk (run-system-test.sh), and v4l2loopback is compiled here against the
 # image kernel's headers instead of by dkms inside the image, which would need gcc and the headers in it.
 set -eu
-cache=$1
+# Absolute: kbuild runs in the headers' folder, so M= must not be relative.
+mkdir -p "$1"
+cache=$(cd "$1" && pwd)
 suite=bookworm
 arch=amd64
 
@@ -92,7 +94,7 @@ rm -rf "$module_work"
 # A raw ext4 disk with room for the runtime libraries, the installed tree and the run's files; each run boots a
 # sparse copy of it.
 size_mb=$(( $(du -sm "$root" | cut -f1) + 2048 ))
-mkfs.ext4 -q -F -L kuupvo-vm -d "$root" "$image/base.img" "${size_mb}M"
+mkfs.ext4 -q -F -L kuupvo-vm -d "$root" "$image/base.img" "${size_mb}M" >&2
 rm -rf "$root"
 touch "$image/complete"
 echo "$image"
