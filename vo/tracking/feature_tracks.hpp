@@ -14,6 +14,7 @@
 //     tracks.associate(predicted);        // descriptor matching (nothing to do for a tracking front-end)
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,7 +55,7 @@ public:
     /// Detection (describing front-ends), or optical flow of every track plus corners in the gaps (tracking ones),
     /// keeping at most `max_tracks` tracks (the oldest). `predicted` holds one pixel per track in the new image
     /// (non-finite where there is no prediction), or is empty; the flow starts there, and where there is none, at
-    /// the track's pixel moved by its last flow.
+    /// the track's pixel moved by its last flow (a newborn track: by the median last flow of its neighbours).
     Status find(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted);
     /// Describing front-ends: continues tracks by matching, starts tracks from the unmatched features. `predicted`
     /// is as for find(); a track without a prediction is searched for around its pixel. Tracks that found no
@@ -77,6 +78,9 @@ private:
     /// Starts a track at `pixel`; false when the camera gives it no bearing.
     bool start_track(const cv::Point2f& pixel, std::vector<Track>& into);
     Status flow(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted);
+    /// The median last flow of the aged tracks in `cell` (cell_flows_ holds them, sorted by cell); nullopt for
+    /// too few.
+    std::optional<cv::Point2f> neighbour_flow(int cell);
 
     FeatureFrontEnd& front_end_;
     const DescriptorMatcher& matcher_;
@@ -93,6 +97,9 @@ private:
     std::vector<cv::DMatch> matches_;
     std::vector<cv::Point2f> pixels_;
     std::vector<cv::Point2f> guesses_;
+    using CellFlow = std::pair<int, cv::Point2f>;
+    std::vector<CellFlow> cell_flows_;
+    std::vector<float> flow_x_, flow_y_;
     TrackedPoints flowed_;
     cv::Mat mask_;
 };
