@@ -160,7 +160,8 @@ sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
 
 # kuupvod installed into a Debian 12 VM (image built once and cached) with systemd and a v4l2loopback camera,
-# checked there (test/system/run-system-test.sh). Needs root; installs qemu and mmdebstrap when missing.
+# checked there (test/system/run-system-test.sh). Needs root; installs qemu, mmdebstrap and the kernel headers when
+# missing.
 SYSTEM_TEST_INSTALL := $(BUILD)/system-test/install
 system-test: all
 	@tools/build/install-deps.sh --system-test

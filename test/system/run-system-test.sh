@@ -1,7 +1,7 @@
 #!/bin/sh
 # make system-test: kuupvod on a real kernel, a real V4L2 device and a real systemd. Builds (once, cached) a minimal
-# Debian 12 VM image (build-image.sh), installs the `make install` tree and its unit into a copy of it and enables
-# the unit, renders a synthetic sequence with ground truth, boots the VM under qemu with systemd as PID 1 (KVM where
+# Debian 12 VM image (build-image.sh), copies the binaries' shared libraries from this machine and the `make install`
+# tree with its unit into a copy of it and enables the unit, renders a synthetic sequence with ground truth, boots the VM under qemu with systemd as PID 1 (KVM where
 # it boots, TCG otherwise) and lets inside.sh run the checks there; the results come back through a 9p share, and
 # the ATE of the poses received inside the VM is computed here against the sequence's ground truth.
 #
