@@ -61,10 +61,7 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
     // of 660, for 3 % more tracks continued).
     const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     const int cells_across = image.cols / kNeighbourCellPx + 1;
-    cell_flows_.clear();
-    for (const Track& t : tracks_)
-        if (t.age > 0) cell_flows_.emplace_back(cell_of(t.pixel, cells_across), t.flow);
-    std::sort(cell_flows_.begin(), cell_flows_.end(), by_cell);
+    median_flow_per_cell(cells_across * (image.rows / kNeighbourCellPx + 1), cells_across);
     pixels_.clear();
     guesses_.clear();
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
@@ -75,8 +72,8 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
         } else if (t.age > 0) {
             guesses_.push_back(t.pixel + t.flow);
         } else {
-            const auto flow = neighbour_flow(cell_of(t.pixel, cells_across));
-            guesses_.push_back(flow ? t.pixel + *flow : none);
+            const cv::Point2f& flow = cell_flow_[static_cast<std::size_t>(cell_of(t.pixel, cells_across))];
+            guesses_.push_back(is_finite(flow) ? t.pixel + flow : none);
         }
     }
     if (auto ok = front_end_.tracker()->track(image, pixels_, guesses_, flowed_); !ok) {
@@ -122,21 +119,30 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
     return {};
 }
 
-std::optional<cv::Point2f> FeatureTracks::neighbour_flow(int cell) {
-    const auto [first, last] =
-        std::equal_range(cell_flows_.begin(), cell_flows_.end(), CellFlow(cell, cv::Point2f()), by_cell);
-    const auto n = static_cast<std::size_t>(last - first);
-    if (n < kMinNeighbours) return std::nullopt;
-    flow_x_.clear();
-    flow_y_.clear();
-    for (auto it = first; it != last; ++it) {
-        flow_x_.push_back(it->second.x);
-        flow_y_.push_back(it->second.y);
+void FeatureTracks::median_flow_per_cell(int cells, int cells_across) {
+    cell_flows_.clear();
+    for (const Track& t : tracks_)
+        if (t.age > 0) cell_flows_.emplace_back(cell_of(t.pixel, cells_across), t.flow);
+    std::sort(cell_flows_.begin(), cell_flows_.end(), by_cell);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    cell_flow_.assign(static_cast<std::size_t>(cells), cv::Point2f(nan, nan));
+    for (auto first = cell_flows_.begin(); first != cell_flows_.end();) {
+        const auto last = std::upper_bound(first, cell_flows_.end(), *first, by_cell);
+        const auto n = static_cast<std::size_t>(last - first);
+        if (n >= kMinNeighbours) {
+            flow_x_.clear();
+            flow_y_.clear();
+            for (auto it = first; it != last; ++it) {
+                flow_x_.push_back(it->second.x);
+                flow_y_.push_back(it->second.y);
+            }
+            // The median of each component: robust to the odd track that flowed onto something else.
+            std::nth_element(flow_x_.begin(), flow_x_.begin() + n / 2, flow_x_.end());
+            std::nth_element(flow_y_.begin(), flow_y_.begin() + n / 2, flow_y_.end());
+            cell_flow_[static_cast<std::size_t>(first->first)] = cv::Point2f(flow_x_[n / 2], flow_y_[n / 2]);
+        }
+        first = last;
     }
-    // The median of each component: robust to the odd track that flowed onto something else.
-    std::nth_element(flow_x_.begin(), flow_x_.begin() + n / 2, flow_x_.end());
-    std::nth_element(flow_y_.begin(), flow_y_.begin() + n / 2, flow_y_.end());
-    return cv::Point2f(flow_x_[n / 2], flow_y_[n / 2]);
 }
 
 Status FeatureTracks::associate(const std::vector<cv::Point2f>& predicted) {

@@ -78,9 +78,9 @@ private:
     /// Starts a track at `pixel`; false when the camera gives it no bearing.
     bool start_track(const cv::Point2f& pixel, std::vector<Track>& into);
     Status flow(const cv::Mat& image, int max_tracks, const std::vector<cv::Point2f>& predicted);
-    /// The median last flow of the aged tracks in `cell` (cell_flows_ holds them, sorted by cell); nullopt for
-    /// too few.
-    std::optional<cv::Point2f> neighbour_flow(int cell);
+    /// Fills cell_flow_ (`cells` cells, `cells_across` to a row) with the median last flow of the aged tracks in
+    /// each cell, NaN where there are too few: once per frame, for all the newborn tracks.
+    void median_flow_per_cell(int cells, int cells_across);
 
     FeatureFrontEnd& front_end_;
     const DescriptorMatcher& matcher_;
@@ -99,6 +99,7 @@ private:
     std::vector<cv::Point2f> guesses_;
     using CellFlow = std::pair<int, cv::Point2f>;
     std::vector<CellFlow> cell_flows_;
+    std::vector<cv::Point2f> cell_flow_;
     std::vector<float> flow_x_, flow_y_;
     TrackedPoints flowed_;
     cv::Mat mask_;
