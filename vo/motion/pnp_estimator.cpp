@@ -34,8 +34,14 @@ void PnpEstimator::refine(const std::vector<Eigen::Vector3d>& points_w, const st
                           const std::vector<unsigned char>& use, Pose& T_c_w) const {
     const double huber_rad = config_.huber_px / focal_px_;
     for (int iteration = 0; iteration < config_.refine_iterations; ++iteration) {
-        Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+        // The normal equations in 3x3 blocks, cheaper than forming each 3x6 Jacobian and multiplying it out. With
+        // D = (I - f f^T) / depth, the derivative of the bearing f by the transformed point, and S = skew(p_c), the
+        // Jacobian is J = [-D S, D]. D is symmetric and (I - f f^T) idempotent, so with A = D^T D =
+        // (I - f f^T) / depth^2: J^T J = [[S^T A S, S A], [(S A)^T, A]] and J^T r = [p_c x (D r), D r].
+        Eigen::Matrix3d rotation_block = Eigen::Matrix3d::Zero(), cross_block = Eigen::Matrix3d::Zero();
+        Eigen::Matrix3d translation_block = Eigen::Matrix3d::Zero();
         Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+        double inverse_depth_sum = 0;
         int used = 0;
         for (std::size_t i = 0; i < points_w.size(); ++i) {
             if (!use.empty() && !use[i]) continue;
@@ -48,19 +54,28 @@ void PnpEstimator::refine(const std::vector<Eigen::Vector3d>& points_w, const st
             const Eigen::Vector3d r = f - bearings[i];
             const double error = r.norm();
             const double weight = error <= huber_rad ? 1.0 : huber_rad / error;
-            Eigen::Matrix<double, 3, 6> J;
-            const Eigen::Matrix3d d_f_d_p = (Eigen::Matrix3d::Identity() - f * f.transpose()) / depth;
-            J.leftCols<3>() = -d_f_d_p * skew(p_c);
-            J.rightCols<3>() = d_f_d_p;
-            normal += weight * J.transpose() * J;
-            gradient += weight * J.transpose() * r;
+            const Eigen::Vector3d D_r = (r - f * f.dot(r)) / depth;
+            const Eigen::Matrix3d A = weight * (Eigen::Matrix3d::Identity() - f * f.transpose()) / (depth * depth);
+            const Eigen::Matrix3d S = skew(p_c);
+            const Eigen::Matrix3d S_A = S * A;
+            rotation_block.noalias() -= S_A * S;  // S^T A S, as S^T = -S
+            cross_block += S_A;
+            translation_block += A;
+            gradient.head<3>() += weight * p_c.cross(D_r);
+            gradient.tail<3>() += weight * D_r;
+            inverse_depth_sum += 1.0 / depth;
             ++used;
         }
         if (used < 3) return;
+        Eigen::Matrix<double, 6, 6> normal;
+        normal << rotation_block, cross_block, cross_block.transpose(), translation_block;
         const Eigen::Matrix<double, 6, 1> step = -normal.ldlt().solve(gradient);
         if (!step.allFinite()) return;
         T_c_w = exp_se3_left(step, T_c_w);
-        if (step.norm() < 1e-8) return;  // far below a pixel: converged
+        // Converged when the step moves a typical point by a thousandth of a pixel: Gauss-Newton near its minimum
+        // gets there in two or three iterations, and further ones change nothing a pose consumer could see.
+        const double typical_move_rad = step.head<3>().norm() + step.tail<3>().norm() * inverse_depth_sum / used;
+        if (typical_move_rad * focal_px_ < 1e-3) return;
     }
 }
 
