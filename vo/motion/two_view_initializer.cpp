@@ -224,28 +224,60 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     }
     if (score_e <= 0 && score_h <= 0) return finish(TwoViewOutcome::no_model);
     out.homography_score_ratio = score_h / (score_h + score_e);
-    out.model = out.homography_score_ratio > cfg.homography_ratio ? TwoViewModel::homography : TwoViewModel::essential;
+    const bool homography_first = out.homography_score_ratio > cfg.homography_ratio;
+    const TwoViewOutcome first = homography_first ? from_model(TwoViewModel::homography, H, homography_mask,
+                                                               bearings_ref, bearings_cur, out)
+                                                  : from_model(TwoViewModel::essential, E, essential_mask,
+                                                               bearings_ref, bearings_cur, out);
+    if (first == TwoViewOutcome::initialised) return finish(first);
+    // The scores pick the model that fits better, not the one whose pose is clear: on a road, near-planar but with
+    // kerbs and cars beside it, the homography may win by a little and still leave its twofold ambiguity, while the
+    // essential matrix of the same pairs has one pose in front of the cameras (KITTI). The other model gets its
+    // chance, under the same checks; where it fails too, the preferred model's outcome is the one reported. A
+    // homography_ratio of 1 keeps the homography out altogether.
+    const bool other_fits = homography_first ? score_e > 0 : score_h > 0 && cfg.homography_ratio < 1.0;
+    if (other_fits) {
+        const TwoViewResult preferred = out;
+        const TwoViewOutcome second = homography_first ? from_model(TwoViewModel::essential, E, essential_mask,
+                                                                    bearings_ref, bearings_cur, out)
+                                                       : from_model(TwoViewModel::homography, H, homography_mask,
+                                                                    bearings_ref, bearings_cur, out);
+        if (second == TwoViewOutcome::initialised) return finish(second);
+        out = preferred;
+    }
+    return finish(first);
+}
 
-    // Inliers of the chosen model, as a per-pair mask.
-    const cv::Mat& model_mask = out.model == TwoViewModel::homography ? homography_mask : essential_mask;
-    std::vector<unsigned char>& inliers =
-        out.model == TwoViewModel::homography ? homography_inliers_ : essential_inliers_;
+TwoViewOutcome TwoViewInitializer::from_model(TwoViewModel model, const Eigen::Matrix3d& M, const cv::Mat& model_mask,
+                                              const std::vector<Eigen::Vector3d>& bearings_ref,
+                                              const std::vector<Eigen::Vector3d>& bearings_cur, TwoViewResult& out) {
+    const TwoViewConfig& cfg = config_.init;
+    const std::size_t n = out.points_ref.size();
+    out.model = model;
+    out.T_cur_ref = Pose();
+    out.model_inliers = out.triangulated = 0;
+    out.median_triangulation_angle_deg = 0;
+    std::fill(out.points_ref.begin(), out.points_ref.end(), Eigen::Vector3d::Zero());
+    std::fill(out.point_valid.begin(), out.point_valid.end(), 0);
+
+    // Inliers of the model, as a per-pair mask.
+    std::vector<unsigned char>& inliers = model == TwoViewModel::homography ? homography_inliers_ : essential_inliers_;
     inliers.assign(n, 0);
     for (std::size_t k = 0; k < fit_index_.size(); ++k)
         if (model_mask.at<unsigned char>(static_cast<int>(k))) inliers[static_cast<std::size_t>(fit_index_[k])] = 1;
     out.model_inliers = static_cast<int>(std::count(inliers.begin(), inliers.end(), 1));
-    if (out.model_inliers < cfg.min_triangulated) return finish(TwoViewOutcome::too_few_points);
+    if (out.model_inliers < cfg.min_triangulated) return TwoViewOutcome::too_few_points;
     // A model that explains only a small share of the pairs is more likely fitted to chance alignments of wrong
     // matches (of a camera that has not moved, say) than to the scene.
     if (out.model_inliers < cfg.min_inlier_ratio * static_cast<double>(fit_index_.size()))
-        return finish(TwoViewOutcome::no_model);
+        return TwoViewOutcome::no_model;
 
     // Pose candidates: four from E, up to four from H; the one with most points in front of both cameras wins.
     std::vector<Candidate> candidates;
-    if (out.model == TwoViewModel::essential) {
+    if (model == TwoViewModel::essential) {
         cv::Mat R1, R2, t;
         cv::Mat E_cv;
-        cv::eigen2cv(E, E_cv);
+        cv::eigen2cv(M, E_cv);
         cv::decomposeEssentialMat(E_cv, R1, R2, t);
         Eigen::Vector3d t_e;
         cv::cv2eigen(t, t_e);
@@ -254,7 +286,7 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     } else {
         std::vector<cv::Mat> rotations, translations, normals;
         cv::Mat H_cv;
-        cv::eigen2cv(H, H_cv);
+        cv::eigen2cv(M, H_cv);
         cv::decomposeHomographyMat(H_cv, cv::Mat::eye(3, 3, CV_64F), rotations, translations, normals);
         for (std::size_t k = 0; k < rotations.size(); ++k) {
             Eigen::Vector3d t_h;
@@ -267,19 +299,18 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     }
     for (Candidate& c : candidates) c.good = count_good_points(c.T_cur_ref, bearings_ref, bearings_cur, inliers, nullptr);
     std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.good > b.good; });
-    if (candidates.empty() || candidates[0].good < cfg.min_triangulated) return finish(TwoViewOutcome::too_few_points);
+    if (candidates.empty() || candidates[0].good < cfg.min_triangulated) return TwoViewOutcome::too_few_points;
     const Candidate* chosen = choose(candidates);
-    if (!chosen) return finish(TwoViewOutcome::ambiguous_pose);
+    if (!chosen) return TwoViewOutcome::ambiguous_pose;
 
     out.T_cur_ref = chosen->T_cur_ref;
     count_good_points(out.T_cur_ref, bearings_ref, bearings_cur, inliers, &out);
     refine(bearings_ref, bearings_cur, out);
     out.triangulated = static_cast<int>(std::count(out.point_valid.begin(), out.point_valid.end(), 1));
     out.median_triangulation_angle_deg = rad_to_deg(median_in_place(angles_));
-    if (out.triangulated < cfg.min_triangulated) return finish(TwoViewOutcome::too_few_points);
-    if (out.median_triangulation_angle_deg < cfg.min_triangulation_angle_deg)
-        return finish(TwoViewOutcome::not_enough_parallax);
-    return finish(TwoViewOutcome::initialised);
+    if (out.triangulated < cfg.min_triangulated) return TwoViewOutcome::too_few_points;
+    if (out.median_triangulation_angle_deg < cfg.min_triangulation_angle_deg) return TwoViewOutcome::not_enough_parallax;
+    return TwoViewOutcome::initialised;
 }
 
 }  // namespace kuupvo::vo

@@ -1,7 +1,8 @@
 #pragma once
 // Two-view initialisation of a monocular map: from bearing pairs between a reference keyframe and the current frame,
 // fits an essential matrix (5-point RANSAC) and a homography (for near-planar ground), chooses one by their scores
-// (ORB-SLAM's S_H / (S_H + S_E) ratio), recovers the relative pose with cheirality checks and triangulates the inliers.
+// (ORB-SLAM's S_H / (S_H + S_E) ratio), recovers the relative pose with cheirality checks and triangulates the inliers;
+// where the chosen model's pose is ambiguous or triangulates too few points, the other model is tried.
 // It refuses to initialise when the camera has not moved: the median parallax left after the best rotation-only fit
 // must exceed vo.motion.rotation.min_parallax_deg, and the points' median triangulation angle
 // vo.motion.init.min_triangulation_angle_deg.
@@ -11,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
 #include "common/pose.hpp"
@@ -62,6 +64,10 @@ private:
     int count_good_points(const Pose& T_cur_ref, const std::vector<Eigen::Vector3d>& bearings_ref,
                           const std::vector<Eigen::Vector3d>& bearings_cur, const std::vector<unsigned char>& inliers,
                           TwoViewResult* keep);
+    /// Pose candidates of model `M` (E or H) with its RANSAC inlier mask, the best one triangulated and refined.
+    TwoViewOutcome from_model(TwoViewModel model, const Eigen::Matrix3d& M, const cv::Mat& model_mask,
+                              const std::vector<Eigen::Vector3d>& bearings_ref,
+                              const std::vector<Eigen::Vector3d>& bearings_cur, TwoViewResult& out);
     /// The best candidate, or null when it is ambiguous.
     const Candidate* choose(const std::vector<Candidate>& sorted_by_good) const;
     /// Joint refinement of the pose and the points of `out`.
