@@ -126,9 +126,15 @@ struct KltConfig {
     /// the cost grows with the window's area (9 against 15 px: a third). The search from a point's start keeps
     /// window_px: it must tell its feature apart over a long way.
     int guided_window_px = 9;
-    /// Pyramid levels of the backward pass, 0..8. It starts from the point's start, where a consistent track lands,
-    /// so it needs no coarse levels to find it; a track that slid off its feature still drifts away from there.
+    /// Pyramid levels of the backward check of the search from a point's start, 0..8. The check starts at the
+    /// point's start, where a consistent track lands; a track that slid off its feature drifts away from there, and
+    /// a coarse level lets it drift far enough to show (level 0 alone passed more wrong tracks at KITTI's motion:
+    /// 92 % epipolar inliers against 94.5 %).
     int backward_pyramid_levels = 1;
+    /// Pyramid levels of the backward check of the search from a predicted pixel, 0..8. Those forward searches were
+    /// short and seldom wrong; the image's own level (0) cut the flow's instructions by a quarter against 1 (KITTI,
+    /// fisheye figure8, pinhole square under the ceiling light; callgrind), with the same ATE.
+    int guided_backward_pyramid_levels = 0;
     double min_eigen_threshold = 1e-4;  ///< weakest gradient structure tracked (cv::calcOpticalFlowPyrLK), 1e-8..1
 };
 
@@ -149,6 +155,7 @@ void describe(V& v, KltConfig& c) {
     v.check(c.guided_window_px % 2 == 1, "guided_window_px", "must be odd");
     v.check(c.guided_window_px <= c.window_px, "guided_window_px", "must be at most window_px");
     v.field("backward_pyramid_levels", c.backward_pyramid_levels, config::Range<int>{0, 8});
+    v.field("guided_backward_pyramid_levels", c.guided_backward_pyramid_levels, config::Range<int>{0, 8});
     v.field("min_eigen_threshold", c.min_eigen_threshold, config::Range<double>{1e-8, 1.0});
 }
 

@@ -112,7 +112,7 @@ private:
     }
     /// Lucas-Kanade from the previous pyramid into the current one, from `guesses` (when given) through
     /// guided_pyramid_levels in the guided window, else from `points` through every level in the full window; then
-    /// the backward check (guided window).
+    /// the backward check (guided window, guided_backward_pyramid_levels or backward_pyramid_levels).
     void follow(const std::vector<cv::Point2f>& points, const std::vector<cv::Point2f>* guesses, cv::Size size,
                 TrackedPoints& out) {
         out.points = guesses != nullptr ? *guesses : points;
@@ -131,8 +131,10 @@ private:
         const bool checked = config_.forward_backward_px > 0;
         if (checked) {
             back_ = points;
+            const int backward_levels =
+                guesses != nullptr ? config_.guided_backward_pyramid_levels : config_.backward_pyramid_levels;
             cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_, error_,
-                                     guided_window, std::min(config_.backward_pyramid_levels, config_.pyramid_levels), stop,
+                                     guided_window, std::min(backward_levels, config_.pyramid_levels), stop,
                                      cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
         }
         const cv::Rect2f inside(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));
