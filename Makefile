@@ -139,7 +139,7 @@ all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
 
 # The tests find ../shared/data (or $$KUUPVO_DATA) and the built tools themselves.
 test: all
-	KUUPVO_SOURCE_DIR=$(CURDIR) KUUPVO_BUILD=$(BUILD) $(TEST_BIN) $(TEST_ARGS)
+	KUUPVO_SOURCE_DIR=$(CURDIR) KUUPVO_BUILD=$(BUILD) tools/build/run-tests.sh $(TEST_BIN) $(TEST_ARGS)
 
 # The main job on the built-in default (README): a synthetic drive rendered once, replayed, measured, plotted.
 demo: all
