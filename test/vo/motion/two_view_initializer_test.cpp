@@ -21,10 +21,10 @@ struct Run {
 };
 
 Run run_init(SyntheticViews& views, const std::vector<Eigen::Vector3d>& points, const Pose& T_w_cur, double noise_px,
-             double half_fov_deg, double outliers) {
+             double half_fov_deg, double outliers, const vo::MotionConfig& config = {}) {
     std::vector<Eigen::Vector3d> ref, cur;
     views.pairs(points, Pose(), T_w_cur, noise_px, half_fov_deg, outliers, ref, cur);
-    vo::TwoViewInitializer init(vo::MotionConfig{}, views.focal_px());
+    vo::TwoViewInitializer init(config, views.focal_px());
     Run run;
     run.outcome = init.initialise(ref, cur, run.result);
     run.T_cur_ref_true = T_w_cur.inverse();
@@ -71,20 +71,16 @@ TEST_CASE("two-view init: where the preferred model fails, the other one initial
     SyntheticViews views(1);
     const auto points = views.box(400, {-5, -3, 4}, {5, 3, 14});
     const Pose T_w_cur(yaw(4.0), Eigen::Vector3d(0.6, 0.05, 0.3));
-    std::vector<Eigen::Vector3d> ref, cur;
-    views.pairs(points, Pose(), T_w_cur, 0.5, 60.0, 0.1, ref, cur);
     // A homography_ratio of 0 prefers the homography whatever the scores; in this deep box it explains too few
     // pairs, and the essential matrix takes over.
     vo::MotionConfig config;
     config.init.homography_ratio = 0.0;
-    vo::TwoViewInitializer init(config, views.focal_px());
-    vo::TwoViewResult result;
-    REQUIRE(init.initialise(ref, cur, result) == vo::TwoViewOutcome::initialised);
-    CHECK(result.model == vo::TwoViewModel::essential);
-    const Pose T_cur_ref_true = T_w_cur.inverse();
-    CHECK(rotation_error_deg(result.T_cur_ref.rotation_matrix(), T_cur_ref_true.rotation_matrix()) < 0.2);
-    CHECK(direction_error_deg(result.T_cur_ref.translation(), T_cur_ref_true.translation()) < 2.0);
-    CHECK(result.triangulated > 200);
+    const Run run = run_init(views, points, T_w_cur, 0.5, 60.0, 0.1, config);
+    REQUIRE(run.outcome == vo::TwoViewOutcome::initialised);
+    CHECK(run.result.model == vo::TwoViewModel::essential);
+    CHECK(rotation_error_deg(run.result.T_cur_ref.rotation_matrix(), run.T_cur_ref_true.rotation_matrix()) < 0.2);
+    CHECK(direction_error_deg(run.result.T_cur_ref.translation(), run.T_cur_ref_true.translation()) < 2.0);
+    CHECK(run.result.triangulated > 200);
 }
 
 TEST_CASE("two-view init: a wide fisheye field of view still initialises") {
