@@ -2,7 +2,7 @@
 // Two-view initialisation of a monocular map: from bearing pairs between a reference keyframe and the current frame,
 // fits an essential matrix (5-point RANSAC) and a homography (for near-planar ground), chooses one by their scores
 // (ORB-SLAM's S_H / (S_H + S_E) ratio), recovers the relative pose with cheirality checks and triangulates the inliers;
-// where the chosen model's pose is ambiguous or triangulates too few points, the other model is tried.
+// where the chosen model fails its checks (an ambiguous pose, too few points in front), the other model is tried.
 // It refuses to initialise when the camera has not moved: the median parallax left after the best rotation-only fit
 // must exceed vo.motion.rotation.min_parallax_deg, and the points' median triangulation angle
 // vo.motion.init.min_triangulation_angle_deg.
