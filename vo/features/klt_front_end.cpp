@@ -124,8 +124,9 @@ private:
                                     config_.epsilon);
         const int levels = guesses != nullptr ? std::min(config_.guided_pyramid_levels, config_.pyramid_levels)
                                               : config_.pyramid_levels;
-        cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, error_,
-                                 guesses != nullptr ? guided_window : window, levels, stop,
+        // No error output: OpenCV would spend another pass over each window on it, and nothing reads it.
+        cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_,
+                                 cv::noArray(), guesses != nullptr ? guided_window : window, levels, stop,
                                  guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0,
                                  config_.min_eigen_threshold);
         const bool checked = config_.forward_backward_px > 0;
@@ -133,9 +134,9 @@ private:
             back_ = points;
             const int backward_levels =
                 guesses != nullptr ? config_.guided_backward_pyramid_levels : config_.backward_pyramid_levels;
-            cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_, error_,
-                                     guided_window, std::min(backward_levels, config_.pyramid_levels), stop,
-                                     cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
+            cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_,
+                                     cv::noArray(), guided_window, std::min(backward_levels, config_.pyramid_levels),
+                                     stop, cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
         }
         const cv::Rect2f inside(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));
         const double limit2 = config_.forward_backward_px * config_.forward_backward_px;
@@ -162,7 +163,6 @@ private:
     std::vector<cv::Point2f> selected_points_, selected_guesses_;
     TrackedPoints followed_;
     std::vector<std::uint8_t> forward_found_, backward_found_;
-    std::vector<float> error_;
 };
 
 }  // namespace
