@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -57,6 +58,23 @@ TEST_CASE("kuupvod config: config/README.md documents every key") {
                       "", paths);
     REQUIRE(!paths.empty());
     for (const auto& path : paths) CHECK_MESSAGE(readme.find("`" + path + "`") != std::string::npos, path);
+}
+
+TEST_CASE("kuupvod config: every key config/README.md documents exists") {
+    std::vector<std::string> paths;
+    collect_key_paths(nlohmann::json::parse(kuupvo::daemon::config_to_json(kuupvo::daemon::KuupvodConfig{}).dump()),
+                      "", paths);
+    std::istringstream readme(read_text(source_path("config/README.md")));
+    int rows = 0;
+    bool in_keys = false;  // the key tables follow the table of shipped files, from the first section on
+    for (std::string line; std::getline(readme, line);) {
+        if (line.rfind("## ", 0) == 0) in_keys = true;
+        if (!in_keys || line.rfind("| `", 0) != 0) continue;
+        const std::string key = line.substr(3, line.find('`', 3) - 3);
+        ++rows;
+        CHECK_MESSAGE(std::find(paths.begin(), paths.end(), key) != paths.end(), key);
+    }
+    CHECK(rows == static_cast<int>(paths.size()));
 }
 
 TEST_CASE("kuupvod config: a bad file names the file and the key path") {

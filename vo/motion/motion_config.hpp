@@ -75,6 +75,11 @@ struct PnpConfig {
     int refine_iterations = 10;       ///< Gauss-Newton iterations on the inliers, [0, 100]
     double huber_px = 1.0;            ///< Huber threshold of the refinement [px], (0, 100]
     double max_off_axis_deg = 75.0;   ///< bearings farther off the axis stay out of the RANSAC stage [deg], [1, 89]
+    /// A prediction whose refined pose holds at least this share of the correspondences as inliers is taken without
+    /// RANSAC, [0.5, 1]; 1: only when every one is. At 0.95 RANSAC is skipped on most frames of the rendered drives
+    /// (their PnP instructions -70 %, the same ATE) and on few at KITTI, whose share is lower. At 0.9 ORB's ATE on
+    /// kitti-mini-straight went from 0.043 to 0.25 m: where a tenth of the pairs disagree, RANSAC's start can matter.
+    double prior_min_inlier_ratio = 0.95;
 };
 
 template <class V>
@@ -87,6 +92,7 @@ void describe(V& v, PnpConfig& c) {
     v.field("refine_iterations", c.refine_iterations, config::Range<int>{0, 100});
     v.field("huber_px", c.huber_px, config::Range<double>{1e-3, 100.0});
     v.field("max_off_axis_deg", c.max_off_axis_deg, config::Range<double>{1.0, 89.0});
+    v.field("prior_min_inlier_ratio", c.prior_min_inlier_ratio, config::Range<double>{0.5, 1.0});
 }
 
 struct MotionConfig {

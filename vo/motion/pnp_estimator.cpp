@@ -1,7 +1,6 @@
 #include "vo/motion/pnp_estimator.hpp"
 
 #include <cmath>
-#include <optional>
 
 #include <Eigen/Cholesky>
 #include <opencv2/calib3d.hpp>
@@ -99,12 +98,27 @@ int PnpEstimator::classify(const std::vector<Eigen::Vector3d>& points_w, const s
 bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
                             const Pose* prior, PnpResult& out) {
     out.ok = false;
+    out.ransac = false;
     out.inliers = 0;
     out.rms_error_px = 0;
     const std::size_t n = std::min(points_w.size(), bearings.size());
     out.inlier_mask.assign(n, 0);
     if (static_cast<int>(n) < config_.min_correspondences) return false;
 
+    // The prediction first. A prediction may err by several pixels after a jolt, so its inliers are first selected
+    // at 8 times the threshold; where nearly every pair agrees with its refined pose, that pose is the answer.
+    if (prior) {
+        Pose T_c_w = *prior;
+        out.inliers = refine_from(points_w, bearings, 8.0, T_c_w, out);
+        out.T_c_w = T_c_w;
+        if (out.inliers >= config_.min_inliers &&
+            out.inliers >= config_.prior_min_inlier_ratio * static_cast<double>(n)) {
+            out.ok = true;
+            return true;
+        }
+    }
+
+    out.ransac = true;
     const double min_z = std::cos(deg_to_rad(config_.max_off_axis_deg));
     fit_index_.clear();
     fit_points_.clear();
@@ -116,8 +130,6 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
         fit_points_.emplace_back(points_w[i].x(), points_w[i].y(), points_w[i].z());
         fit_image_.emplace_back(b.x() / b.z(), b.y() / b.z());
     }
-
-    std::optional<Pose> ransac_pose;
     if (static_cast<int>(fit_index_.size()) >= config_.min_correspondences) {
         cv::Mat rvec, tvec;
         if (prior) {
@@ -138,27 +150,18 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
             const double angle = r.norm();
             const Eigen::Matrix3d R = angle < 1e-12 ? Eigen::Matrix3d::Identity()
                                                     : Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
-            ransac_pose = Pose(R, t);
+            // RANSAC's pose already fits its inliers at the threshold. Both starts are refined when there are two
+            // (RANSAC's minimal samples of near-planar ground can mislead it); the prediction stays only with
+            // kPriorMargin times the inliers.
+            Pose T_c_w(R, t);
+            const int inliers = refine_from(points_w, bearings, 1.0, T_c_w, candidate_);
+            if (!prior || out.inliers <= kPriorMargin * inliers) {
+                std::swap(out.inlier_mask, candidate_.inlier_mask);
+                out.rms_error_px = candidate_.rms_error_px;
+                out.inliers = inliers;
+                out.T_c_w = T_c_w;
+            }
         }
-    }
-    if (!ransac_pose && !prior) return false;
-
-    // Both starts are refined when there are two (RANSAC's minimal samples of near-planar ground can mislead it,
-    // and a prediction can be off after a jolt); the prediction wins only with kPriorMargin times the inliers.
-    bool have = false;
-    const Pose* starts[2] = {ransac_pose ? &*ransac_pose : nullptr, prior};
-    for (const Pose* start : starts) {
-        if (start == nullptr) continue;
-        Pose T_c_w = *start;
-        // RANSAC's pose already fits its inliers at the threshold; a prediction may err by several pixels.
-        const double widest = start == prior ? 8.0 : 1.0;
-        const int inliers = refine_from(points_w, bearings, widest, T_c_w, candidate_);
-        if (have && inliers <= kPriorMargin * out.inliers) continue;
-        have = true;
-        std::swap(out.inlier_mask, candidate_.inlier_mask);
-        out.rms_error_px = candidate_.rms_error_px;
-        out.inliers = inliers;
-        out.T_c_w = T_c_w;
     }
     out.ok = out.inliers >= config_.min_inliers;
     return out.ok;

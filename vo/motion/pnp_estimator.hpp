@@ -22,13 +22,15 @@ struct PnpResult {
     int inliers = 0;
     std::vector<unsigned char> inlier_mask; ///< per correspondence
     double rms_error_px = 0;                ///< RMS angular error of the inliers, times the focal length [px]
+    bool ransac = false;                    ///< RANSAC ran: there was no prediction, or too few pairs agreed with it
 };
 
 class PnpEstimator {
 public:
     PnpEstimator(const PnpConfig& config, double focal_px);
 
-    /// `prior` (may be null) seeds RANSAC and is the fallback start of the refinement.
+    /// `prior` (may be null) is refined first; when it holds vo.motion.pnp.prior_min_inlier_ratio of the pairs it
+    /// is the result, otherwise it seeds RANSAC and is the other start of the refinement.
     bool estimate(const std::vector<Eigen::Vector3d>& points_w, const std::vector<Eigen::Vector3d>& bearings,
                   const Pose* prior, PnpResult& out);
 

@@ -82,6 +82,51 @@ TEST_CASE("pnp: a prior pose is refined to the true pose") {
     CHECK((result.T_c_w.inverse().translation() - T_w_c.translation()).norm() < 0.02);
 }
 
+TEST_CASE("pnp: a prediction that nearly every pair agrees with is taken without RANSAC") {
+    SyntheticViews views(34);
+    const auto points = views.box(300, {-6, -3, 2}, {6, 3, 15});
+    const Pose T_w_c(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.3, 0, 0.6));
+    const Observed o = observe(views, points, T_w_c, 60.0, 0.02);
+    // A prediction one frame's motion off (1 degree, 3 cm).
+    const Pose near = (Pose(Eigen::AngleAxisd(0.017, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                            Eigen::Vector3d(0.03, 0.0, 0.0)) * T_w_c).inverse();
+    vo::PnpConfig config;
+    vo::PnpResult result;
+    SUBCASE("at the default share") {
+        vo::PnpEstimator pnp(config, views.focal_px());
+        REQUIRE(pnp.estimate(o.points_w, o.bearings, &near, result));
+        CHECK_FALSE(result.ransac);
+    }
+    SUBCASE("at a share of 1, which the outliers deny") {
+        config.prior_min_inlier_ratio = 1.0;
+        vo::PnpEstimator pnp(config, views.focal_px());
+        REQUIRE(pnp.estimate(o.points_w, o.bearings, &near, result));
+        CHECK(result.ransac);
+    }
+    const Pose T_w_c_est = result.T_c_w.inverse();
+    CHECK(rotation_error_deg(T_w_c_est.rotation_matrix(), T_w_c.rotation_matrix()) < 0.1);
+    CHECK((T_w_c_est.translation() - T_w_c.translation()).norm() < 0.02);
+    int wrong = 0;
+    for (std::size_t i = 0; i < o.points_w.size(); ++i) wrong += (result.inlier_mask[i] == o.is_outlier[i]) ? 1 : 0;
+    CHECK(wrong < static_cast<int>(0.03 * o.points_w.size()));
+}
+
+TEST_CASE("pnp: a prediction far off after a jolt leaves the pose to RANSAC") {
+    SyntheticViews views(35);
+    const auto points = views.box(300, {-6, -3, 2}, {6, 3, 15});
+    const Pose T_w_c(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.2, 0.1, 0.5));
+    const Observed o = observe(views, points, T_w_c, 60.0, 0.2);
+    const Pose jolted = (Pose(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                              Eigen::Vector3d(0.5, -0.3, 0.4)) * T_w_c).inverse();
+    vo::PnpEstimator pnp(vo::PnpConfig{}, views.focal_px());
+    vo::PnpResult result;
+    REQUIRE(pnp.estimate(o.points_w, o.bearings, &jolted, result));
+    CHECK(result.ransac);
+    const Pose T_w_c_est = result.T_c_w.inverse();
+    CHECK(rotation_error_deg(T_w_c_est.rotation_matrix(), T_w_c.rotation_matrix()) < 0.1);
+    CHECK((T_w_c_est.translation() - T_w_c.translation()).norm() < 0.02);
+}
+
 TEST_CASE("pnp: too few correspondences fail cleanly") {
     vo::PnpEstimator pnp(vo::PnpConfig{}, 500.0);
     vo::PnpResult result;
