@@ -114,7 +114,16 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     const vo::PipelineConfig config;  // the defaults: KLT feature tracks on the fisheye's own bearings
     REQUIRE(config.tracking.mode == vo::TrackingMode::feature_tracks);
     REQUIRE(config.features.type == vo::FrontEndType::klt);
-    const DriveResult result = drive(params, config);
+    // Keyframes that the median distance made while the rover turned on the spot. With the rotation taken out of
+    // that distance (the default), a turn adds nothing to it: at most one per turn, where the drive before it
+    // completes the distance (the raw pixel distance made 11 in the 2 turns).
+    int turn_keyframes_by_distance = 0;
+    const auto count_turn_keyframes = [&](const synth::Sequence& sequence, int i, const vo::Odometry& o) {
+        if (i == 0 || !o.keyframe || o.keyframe_rule != vo::KeyframeRule::median_distance) return;
+        const Pose step = sequence.camera_pose(sequence.time(i - 1)).inverse() * sequence.camera_pose(sequence.time(i));
+        if (step.rotation_angle() > vo::deg_to_rad(0.5)) ++turn_keyframes_by_distance;
+    };
+    const DriveResult result = drive(params, config, count_turn_keyframes);
 
     eval::EvalOptions options;
     options.align = eval::AlignMode::sim3;
@@ -132,6 +141,7 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     CHECK(report->coverage >= 0.98);
     CHECK(report->ape_translation_m.rmse <= 0.01 * path);
     CHECK(worst_turn <= 2.0);
+    CHECK(turn_keyframes_by_distance <= static_cast<int>(turns.size()));
 }
 
 namespace {

@@ -4,6 +4,7 @@
 //   firewall (reset):  rotation     the last motion estimate turned by more than vo.keyframe.firewall_rotation_deg
 //                      matching     more than vo.keyframe.max_failed_frames frames in a row had too few matches
 //   keyframe:          median_distance  median pixel distance of the matches to the keyframe exceeds a threshold
+//                                       (by default with the rotation since the keyframe taken out: the parallax)
 //                      match_ratio      inlier matches / all matches fell below a threshold
 //                      scale_error      this frame's translation exceeds the recent mean by a factor
 //                      track_length     too many frames since the keyframe
@@ -20,6 +21,12 @@ namespace kuupvo::vo {
 
 struct KeyframeConfig {
     double median_distance_px = 35.0;     ///< new keyframe above this median match distance [px], (0, 10000]
+    /// The median distance counts only what the translation moved each match: the angle between its bearing and
+    /// its keyframe bearing turned by the rotation since the keyframe, times the focal length. A turn alone then
+    /// makes no keyframe (it gives no baseline to triangulate); the map's thinning still does (match_ratio). False:
+    /// the raw pixel distance, as in the thesis. On the pinhole square under the ceiling light (280 frames) the raw
+    /// distance made a keyframe at every frame of the turns, 134 in all, against 32; the ATE was the same.
+    bool median_distance_without_rotation = true;
     double min_match_ratio = 0.1;         ///< new keyframe below this inlier ratio, [0, 1]
     double scale_error_factor = 3.0;      ///< new keyframe when the translation exceeds the recent mean this many times, [1, 1000]
     int scale_history = 5;                ///< frames in that recent mean (the rule waits for a full history), [1, 1000]
@@ -32,6 +39,7 @@ struct KeyframeConfig {
 template <class V>
 void describe(V& v, KeyframeConfig& c) {
     v.field("median_distance_px", c.median_distance_px, config::Range<double>{1e-3, 10000.0});
+    v.field("median_distance_without_rotation", c.median_distance_without_rotation);
     v.field("min_match_ratio", c.min_match_ratio, config::Range<double>{0.0, 1.0});
     v.field("scale_error_factor", c.scale_error_factor, config::Range<double>{1.0, 1000.0});
     v.field("scale_history", c.scale_history, config::Range<int>{1, 1000});

@@ -80,7 +80,9 @@ private:
     void forget_lost_points();
     void firewall_reset();
     void accept_pose(const Pose& T_w_c);
-    double median_keyframe_distance() const;
+    /// Median distance of the tracks to their keyframe pixels [px], without the rotation since the keyframe when
+    /// the frame was tracked and vo.keyframe.median_distance_without_rotation is set.
+    double median_keyframe_distance(bool tracked) const;
 
     PipelineConfig config_;
     Preprocessor preprocessor_;
@@ -323,8 +325,16 @@ void TrackingVisualOdometry::make_keyframe() {
     bundle_adjust(id);
 }
 
-double TrackingVisualOdometry::median_keyframe_distance() const {
+double TrackingVisualOdometry::median_keyframe_distance(bool tracked) const {
     std::vector<double> distances;
+    if (tracked && config_.keyframe.median_distance_without_rotation && !map_.keyframes().empty()) {
+        const Eigen::Matrix3d R_cur_kf =
+            T_w_c_.rotation_matrix().transpose() * map_.keyframes().back().T_w_c.rotation_matrix();
+        for (const Track& t : tracks_.tracks())
+            if (t.keyframe_pixel)
+                distances.push_back(focal_px_ * angle_between(R_cur_kf * t.keyframe_bearing, t.bearing));
+        return median_in_place(distances);
+    }
     for (const Track& t : tracks_.tracks()) {
         if (!t.keyframe_pixel) continue;
         const cv::Point2f d = t.pixel - *t.keyframe_pixel;
@@ -350,7 +360,7 @@ void TrackingVisualOdometry::track(const Pose& predicted_T_w_c) {
     // A frame that could not be tracked counts as a failed one, so that repeated failure ends in a firewall reset.
     evidence.matches = tracked ? tracks_.continued() : 0;
     evidence.inlier_matches = odometry_.inliers;
-    evidence.median_distance_px = median_keyframe_distance();
+    evidence.median_distance_px = median_keyframe_distance(tracked);
     evidence.motion_valid = tracked;
     if (tracked) {
         evidence.rotation_deg = rad_to_deg(motion_.velocity().rotation_angle());

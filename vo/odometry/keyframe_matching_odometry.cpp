@@ -101,7 +101,9 @@ private:
     void start_over_from(ViewFeatures& view);
     void firewall_reset();
     void accept_pose(const Pose& T_w_c);
-    double median_pixel_distance() const;
+    /// Median distance of the matches to the keyframe [px], without the rotation since the keyframe when the
+    /// frame was tracked and vo.keyframe.median_distance_without_rotation is set.
+    double median_pixel_distance(bool tracked) const;
 
     PipelineConfig config_;
     Preprocessor preprocessor_;
@@ -165,9 +167,17 @@ void KeyframeVisualOdometry::collect_pairs() {
     }
 }
 
-double KeyframeVisualOdometry::median_pixel_distance() const {
+double KeyframeVisualOdometry::median_pixel_distance(bool tracked) const {
     std::vector<double> distances;
     distances.reserve(pairs_.reference_index.size());
+    if (tracked && config_.keyframe.median_distance_without_rotation) {
+        const Eigen::Matrix3d R_cur_ref =
+            odometry_.T_w_c.rotation_matrix().transpose() * reference_.T_w_c.rotation_matrix();
+        for (int k = 0; k < pairs_.size(); ++k)
+            distances.push_back(focal_px_ *
+                                angle_between(R_cur_ref * pairs_.reference_bearings[k], pairs_.current_bearings[k]));
+        return median_in_place(distances);
+    }
     for (int k = 0; k < pairs_.size(); ++k) {
         const cv::Point2f d = reference_.features.keypoints[pairs_.reference_index[k]].pt -
                               current_.features.keypoints[pairs_.current_index[k]].pt;
@@ -403,7 +413,7 @@ void KeyframeVisualOdometry::track() {
     KeyframeEvidence evidence;
     evidence.matches = pairs_.size();
     evidence.inlier_matches = odometry_.inliers;
-    evidence.median_distance_px = median_pixel_distance();
+    evidence.median_distance_px = median_pixel_distance(tracked);
     evidence.motion_valid = tracked;
     if (tracked) {
         evidence.rotation_deg = rad_to_deg(motion_.velocity().rotation_angle());
