@@ -14,6 +14,11 @@ namespace kuupvo::vo {
 
 namespace {
 
+/// The pixels of an image of `size` that Lucas-Kanade can interpolate.
+cv::Rect2f interior(cv::Size size) {
+    return cv::Rect2f(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));
+}
+
 class KltFrontEnd final : public FeatureFrontEnd, public PointTracker {
 public:
     explicit KltFrontEnd(const FeaturesConfig& config)
@@ -76,13 +81,19 @@ public:
             return make_error(log::str("klt: ", guesses.size(), " guesses for ", points.size(), " points"));
         try {
             // The points with a guess: a short search from it. The others, and those the short search lost (a guess
-            // is wrong when the motion changes), the full search from their start.
-            select(points, [&](std::size_t i) { return guessed && is_finite(guesses[i]); });
+            // is wrong when the motion changes), the full search from their start; but not a point guessed outside
+            // the image, which has most likely left it (on KITTI the full search found 6 of 101 such points per
+            // frame, at a quarter of its cost).
+            const cv::Rect2f inside = interior(current.size());
+            const auto has_guess = [&](std::size_t i) { return guessed && is_finite(guesses[i]); };
+            select(points, has_guess);
             selected_guesses_.clear();
             for (const std::size_t i : selected_) selected_guesses_.push_back(guesses[i]);
             follow(selected_points_, &selected_guesses_, current.size(), followed_);
             scatter(out);
-            select(points, [&](std::size_t i) { return out.found[i] == 0; });
+            select(points, [&](std::size_t i) {
+                return out.found[i] == 0 && !(has_guess(i) && !inside.contains(guesses[i]));
+            });
             follow(selected_points_, nullptr, current.size(), followed_);
             scatter(out);
         } catch (const cv::Exception& e) {
@@ -138,7 +149,7 @@ private:
                                      cv::noArray(), guided_window, std::min(backward_levels, config_.pyramid_levels),
                                      stop, cv::OPTFLOW_USE_INITIAL_FLOW, config_.min_eigen_threshold);
         }
-        const cv::Rect2f inside(0, 0, static_cast<float>(size.width - 1), static_cast<float>(size.height - 1));
+        const cv::Rect2f inside = interior(size);
         const double limit2 = config_.forward_backward_px * config_.forward_backward_px;
         for (std::size_t i = 0; i < points.size(); ++i) {
             bool agrees = true;
