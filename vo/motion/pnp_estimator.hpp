@@ -1,8 +1,9 @@
 #pragma once
-// Tracking: the camera pose from map points and their bearings in the current frame. PnP RANSAC (EPnP hypotheses
-// on normalised coordinates, so only bearings in front of the camera take part), then Gauss-Newton with a Huber
-// weight on the angular reprojection error of every correspondence, which holds for any field of view; inliers are
-// the pairs within vo.motion.pnp.ransac_threshold_px afterwards.
+// Tracking: the camera pose from map points and their bearings in the current frame. Gauss-Newton with a Huber
+// weight on the angular reprojection error of every correspondence, which holds for any field of view, refines the
+// predicted pose; where too few pairs agree with it, PnP RANSAC (EPnP hypotheses on normalised coordinates, so only
+// bearings in front of the camera take part) gives another start. Inliers are the pairs within
+// vo.motion.pnp.ransac_threshold_px afterwards.
 //
 // Per frame:  if (pnp.estimate(points_w, bearings, &T_c_w_predicted, result)) T_w_c = result.T_c_w.inverse();
 // points_w[i] is seen along bearings[i]. The result's buffers and the estimator's own are reused between frames.
