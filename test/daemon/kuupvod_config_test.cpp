@@ -30,6 +30,14 @@ void collect_key_paths(const nlohmann::json& node, const std::string& prefix, st
         }
     }
 }
+
+/// The full path of every key of the built-in config, as "vo.features.type".
+std::vector<std::string> default_key_paths() {
+    std::vector<std::string> paths;
+    collect_key_paths(nlohmann::json::parse(kuupvo::daemon::config_to_json(kuupvo::daemon::KuupvodConfig{}).dump()),
+                      "", paths);
+    return paths;
+}
 }  // namespace
 
 TEST_CASE("kuupvod config: config/default.json is exactly the built-in defaults") {
@@ -53,17 +61,13 @@ TEST_CASE("kuupvod config: every shipped config file loads") {
 
 TEST_CASE("kuupvod config: config/README.md documents every key") {
     const std::string readme = read_text(source_path("config/README.md"));
-    std::vector<std::string> paths;
-    collect_key_paths(nlohmann::json::parse(kuupvo::daemon::config_to_json(kuupvo::daemon::KuupvodConfig{}).dump()),
-                      "", paths);
+    const std::vector<std::string> paths = default_key_paths();
     REQUIRE(!paths.empty());
     for (const auto& path : paths) CHECK_MESSAGE(readme.find("`" + path + "`") != std::string::npos, path);
 }
 
 TEST_CASE("kuupvod config: every key config/README.md documents exists") {
-    std::vector<std::string> paths;
-    collect_key_paths(nlohmann::json::parse(kuupvo::daemon::config_to_json(kuupvo::daemon::KuupvodConfig{}).dump()),
-                      "", paths);
+    const std::vector<std::string> paths = default_key_paths();
     std::istringstream readme(read_text(source_path("config/README.md")));
     int rows = 0;
     bool in_keys = false;  // the key tables follow the table of shipped files, from the first section on

@@ -21,6 +21,13 @@ inline double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) 
     return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+/// The angle between `bearing` and `reference_bearing` turned by R_cur_ref, times the focal length [px]: what the
+/// translation alone moved a point between two views (the rotation taken out), as the keyframe rules measure it.
+inline double derotated_distance_px(const Eigen::Matrix3d& R_cur_ref, const Eigen::Vector3d& reference_bearing,
+                                    const Eigen::Vector3d& bearing, double focal_px) {
+    return focal_px * angle_between(R_cur_ref * reference_bearing, bearing);
+}
+
 /// The cross-product matrix: skew(a) * b = a x b.
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     Eigen::Matrix3d m;

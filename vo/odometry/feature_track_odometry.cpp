@@ -332,7 +332,7 @@ double TrackingVisualOdometry::median_keyframe_distance(bool tracked) const {
             T_w_c_.rotation_matrix().transpose() * map_.keyframes().back().T_w_c.rotation_matrix();
         for (const Track& t : tracks_.tracks())
             if (t.keyframe_pixel)
-                distances.push_back(focal_px_ * angle_between(R_cur_kf * t.keyframe_bearing, t.bearing));
+                distances.push_back(derotated_distance_px(R_cur_kf, t.keyframe_bearing, t.bearing, focal_px_));
         return median_in_place(distances);
     }
     for (const Track& t : tracks_.tracks()) {

@@ -174,8 +174,8 @@ double KeyframeVisualOdometry::median_pixel_distance(bool tracked) const {
         const Eigen::Matrix3d R_cur_ref =
             odometry_.T_w_c.rotation_matrix().transpose() * reference_.T_w_c.rotation_matrix();
         for (int k = 0; k < pairs_.size(); ++k)
-            distances.push_back(focal_px_ *
-                                angle_between(R_cur_ref * pairs_.reference_bearings[k], pairs_.current_bearings[k]));
+            distances.push_back(derotated_distance_px(R_cur_ref, pairs_.reference_bearings[k],
+                                                      pairs_.current_bearings[k], focal_px_));
         return median_in_place(distances);
     }
     for (int k = 0; k < pairs_.size(); ++k) {
