@@ -53,7 +53,10 @@ void RunSummary::add(const vo::Odometry& odometry) {
         case vo::TrackingState::initialising: ++initialising_; break;
     }
     if (odometry.has_pose) ++with_pose_;
-    if (odometry.keyframe) ++keyframes_;
+    if (odometry.keyframe) {
+        ++keyframes_;
+        ++keyframes_by_rule_[static_cast<std::size_t>(odometry.keyframe_rule)];
+    }
     resets_ = odometry.reset_counter;
     const vo::StageTimes& t = odometry.times;
     const double values[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
@@ -75,6 +78,17 @@ void RunSummary::set_scale(const vo::MetricOdometry& last, const std::string& wh
     wheel_source_ = wheel_source;
 }
 
+std::string RunSummary::keyframe_rules_text() const {
+    std::string text;
+    for (std::size_t rule = 0; rule < keyframes_by_rule_.size(); ++rule) {
+        if (keyframes_by_rule_[rule] == 0) continue;
+        text += text.empty() ? " (" : ", ";
+        text += std::string(vo::rule_name(static_cast<vo::KeyframeRule>(rule))) + " " +
+                std::to_string(keyframes_by_rule_[rule]);
+    }
+    return text.empty() ? text : text + ")";
+}
+
 std::string RunSummary::report() const {
     std::ostringstream out;
     char line[400];
@@ -89,14 +103,14 @@ std::string RunSummary::report() const {
     std::snprintf(line, sizeof line,
                   "  frames            %llu processed, %llu unreadable images skipped\n"
                   "  tracking          %llu tracked, %llu lost, %llu initialising; %llu with a pose (%.1f%%)\n"
-                  "  keyframes         %llu\n"
+                  "  keyframes         %llu%s\n"
                   "  firewall resets   %u\n",
                   static_cast<unsigned long long>(frames_),
                   static_cast<unsigned long long>(source_counters_.images_skipped),
                   static_cast<unsigned long long>(tracked_), static_cast<unsigned long long>(lost_),
                   static_cast<unsigned long long>(initialising_), static_cast<unsigned long long>(with_pose_),
                   frames_ ? 100.0 * static_cast<double>(with_pose_) / static_cast<double>(frames_) : 0.0,
-                  static_cast<unsigned long long>(keyframes_), resets_);
+                  static_cast<unsigned long long>(keyframes_), keyframe_rules_text().c_str(), resets_);
     out << line;
     if (scale_) {
         std::snprintf(line, sizeof line,
@@ -161,6 +175,11 @@ nlohmann::ordered_json RunSummary::to_json() const {
                      {"with_pose", with_pose_},
                      {"keyframes", keyframes_},
                      {"firewall_resets", resets_}};
+    nlohmann::ordered_json rules = nlohmann::ordered_json::object();
+    for (std::size_t rule = 0; rule < keyframes_by_rule_.size(); ++rule)
+        if (keyframes_by_rule_[rule] > 0)
+            rules[std::string(vo::rule_name(static_cast<vo::KeyframeRule>(rule)))] = keyframes_by_rule_[rule];
+    j["tracking"]["keyframes_by_rule"] = rules;
     nlohmann::ordered_json stages;
     for (std::size_t i = 0; i < 5; ++i) stages[kStageNames[i]] = stats_json(stage_stats(i));
     j["stage_ms"] = stages;

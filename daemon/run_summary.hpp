@@ -2,6 +2,7 @@
 // The summary kuupvod prints at the end of a run: the loop's frame counts, the VO's tracking counts, the per-stage
 // times, the latency from frame to pose and the process's CPU and memory; also as JSON (--summary-json) for scripts
 // such as make bench.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -61,6 +62,8 @@ public:
     std::uint64_t tracked() const { return tracked_; }
     std::uint64_t with_pose() const { return with_pose_; }
     std::uint64_t keyframes() const { return keyframes_; }
+    /// Keyframes made by `rule`.
+    std::uint64_t keyframes_by(vo::KeyframeRule rule) const { return keyframes_by_rule_[static_cast<std::size_t>(rule)]; }
     std::uint32_t resets() const { return resets_; }
     /// One stage's times over all frames [ms]; stage is an index into kStageNames.
     SampleStats stage_stats(std::size_t stage) const { return stage_ms_[stage].stats(); }
@@ -74,12 +77,16 @@ public:
     nlohmann::ordered_json to_json() const;
 
 private:
+    /// " (median_distance 12, match_ratio 3)": the keyframes by the rule that made them; empty for none.
+    std::string keyframe_rules_text() const;
+
     std::string source_;
     capture::FrameSourceCounters source_counters_;
     LoopCounters loop_;
     double budget_ms_ = 0;
     std::uint64_t frames_ = 0, tracked_ = 0, with_pose_ = 0, lost_ = 0, initialising_ = 0, keyframes_ = 0;
     std::uint32_t resets_ = 0;
+    std::array<std::uint64_t, vo::kKeyframeRuleCount> keyframes_by_rule_{};  ///< indexed by vo::KeyframeRule
     DurationStats stage_ms_[5];
     DurationStats latency_ms_;
     ProcessTotals process_;

@@ -45,7 +45,10 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
     for (int k = 0; k < 4; ++k) {
         odometry.times.features_ms = 2.0 * (k + 1);
         odometry.times.total_ms = 10.0;
-        odometry.keyframe = k == 0;
+        odometry.keyframe = k != 1;
+        odometry.keyframe_rule = k == 0 ? kuupvo::vo::KeyframeRule::median_distance
+                               : k == 1 ? kuupvo::vo::KeyframeRule::none
+                                        : kuupvo::vo::KeyframeRule::match_ratio;
         summary.add(odometry);
         summary.add_latency_ms(20.0 + k);
     }
@@ -53,7 +56,10 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
     const auto j = summary.to_json();
     CHECK(j["frames"] == 4);
     CHECK(j["tracking"]["with_pose"] == 4);
-    CHECK(j["tracking"]["keyframes"] == 1);
+    CHECK(j["tracking"]["keyframes"] == 3);
+    CHECK(j["tracking"]["keyframes_by_rule"].size() == 2);
+    CHECK(j["tracking"]["keyframes_by_rule"]["median_distance"] == 1);
+    CHECK(j["tracking"]["keyframes_by_rule"]["match_ratio"] == 2);
     CHECK(j["stage_ms"]["features"]["mean"].get<double>() == doctest::Approx(5.0));
     CHECK(j["stage_ms"]["features"]["stddev"].get<double>() == doctest::Approx(std::sqrt(5.0)));
     CHECK(j["stage_ms"]["total"]["median"].get<double>() == doctest::Approx(10.0));
@@ -64,5 +70,6 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
 
     const std::string report = summary.report();
     CHECK_MESSAGE(report.find("latency           21.") != std::string::npos, report);
+    CHECK_MESSAGE(report.find("keyframes         3 (median_distance 1, match_ratio 2)\n") != std::string::npos, report);
     CHECK_MESSAGE(report.find("(75% of one core), peak RSS 64.0 MiB") != std::string::npos, report);
 }

@@ -13,6 +13,7 @@
 // Per frame:  const KeyframeDecision d = policy.decide(evidence);  after acting on it the policy is already updated
 // (a keyframe resets the track length, a reset also the failure counter and the translation history).
 #include <array>
+#include <cstddef>
 #include <string_view>
 
 #include "common/config/schema.hpp"
@@ -58,6 +59,8 @@ enum class KeyframeRule {
     scale_error,
     track_length,
 };
+/// How many KeyframeRule values there are (none included): track_length is the last.
+inline constexpr std::size_t kKeyframeRuleCount = static_cast<std::size_t>(KeyframeRule::track_length) + 1;
 
 std::string_view rule_name(KeyframeRule rule);
 
