@@ -118,7 +118,10 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     // that distance (the default), a turn adds nothing to it: at most one per turn, where the drive before it
     // completes the distance (the raw pixel distance made 11 in the 2 turns).
     int turn_keyframes_by_distance = 0;
+    // The first keyframe is the initialisation's, and it names that.
+    std::optional<vo::KeyframeRule> first_keyframe_rule;
     const auto count_turn_keyframes = [&](const synth::Sequence& sequence, int i, const vo::Odometry& o) {
+        if (o.keyframe && !first_keyframe_rule) first_keyframe_rule = o.keyframe_rule;
         if (i == 0 || !o.keyframe || o.keyframe_rule != vo::KeyframeRule::median_distance) return;
         const Pose step = sequence.camera_pose(sequence.time(i - 1)).inverse() * sequence.camera_pose(sequence.time(i));
         if (step.rotation_angle() > vo::deg_to_rad(0.5)) ++turn_keyframes_by_distance;
@@ -142,6 +145,8 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     CHECK(report->ape_translation_m.rmse <= 0.01 * path);
     CHECK(worst_turn <= 2.0);
     CHECK(turn_keyframes_by_distance <= static_cast<int>(turns.size()));
+    REQUIRE(first_keyframe_rule);
+    CHECK(*first_keyframe_rule == vo::KeyframeRule::initialisation);
 }
 
 namespace {

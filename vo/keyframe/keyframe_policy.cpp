@@ -13,6 +13,7 @@ std::string_view rule_name(KeyframeRule rule) {
         case KeyframeRule::match_ratio: return "match_ratio";
         case KeyframeRule::scale_error: return "scale_error";
         case KeyframeRule::track_length: return "track_length";
+        case KeyframeRule::initialisation: return "initialisation";
     }
     return "?";
 }

@@ -58,9 +58,10 @@ enum class KeyframeRule {
     match_ratio,
     scale_error,
     track_length,
+    initialisation,  ///< not a rule of the policy: the two keyframes the map starts from
 };
-/// How many KeyframeRule values there are (none included): track_length is the last.
-inline constexpr std::size_t kKeyframeRuleCount = static_cast<std::size_t>(KeyframeRule::track_length) + 1;
+/// How many KeyframeRule values there are (none included): initialisation is the last.
+inline constexpr std::size_t kKeyframeRuleCount = static_cast<std::size_t>(KeyframeRule::initialisation) + 1;
 
 std::string_view rule_name(KeyframeRule rule);
 

@@ -209,6 +209,7 @@ void TrackingVisualOdometry::try_initialise() {
     peak_inliers_since_keyframe_ = 0;
     odometry_.inliers = two_view_.triangulated;
     odometry_.keyframe = true;
+    odometry_.keyframe_rule = KeyframeRule::initialisation;
     bundle_adjust(current);
     accept_pose(map_.keyframe(current)->T_w_c);
     policy_.reset();

@@ -248,6 +248,7 @@ void KeyframeVisualOdometry::try_initialise() {
     map_ready_ = true;
     odometry_.inliers = two_view_.triangulated;
     odometry_.keyframe = true;
+    odometry_.keyframe_rule = KeyframeRule::initialisation;
     bundle_adjust();
     const Keyframe* adjusted = map_.keyframe(*current_.map_keyframe);
     accept_pose(adjusted != nullptr ? adjusted->T_w_c : T_w_cur);
