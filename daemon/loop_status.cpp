@@ -55,8 +55,7 @@ ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame
     return ipc::DaemonState::lost;
 }
 
-void StatusPeriod::add(const vo::Odometry& odometry) {
-    const vo::StageTimes& t = odometry.times;
+void StatusPeriod::add(const vo::StageTimes& t) {
     const double ms[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
     for (int i = 0; i < 5; ++i) sum_ms_[i] += ms[i];
     ++frames_;

@@ -28,7 +28,8 @@ ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame
 class StatusPeriod {
 public:
     explicit StatusPeriod(Timestamp start) : start_(start) {}
-    void add(const vo::Odometry& odometry);
+    /// One processed frame's stage times [ms].
+    void add(const vo::StageTimes& times);
     /// One processed frame's latency to its pose's publication [ms].
     void add_latency_ms(double ms);
     std::uint64_t frames() const { return frames_; }

@@ -45,7 +45,7 @@ SampleStats DurationStats::stats() const {
     return s;
 }
 
-void RunSummary::add(const vo::Odometry& odometry) {
+void RunSummary::add(const vo::Odometry& odometry, const vo::StageTimes& times) {
     ++frames_;
     switch (odometry.state) {
         case vo::TrackingState::tracking: ++tracked_; break;
@@ -58,7 +58,7 @@ void RunSummary::add(const vo::Odometry& odometry) {
         ++keyframes_by_rule_[static_cast<std::size_t>(odometry.keyframe_rule)];
     }
     resets_ = odometry.reset_counter;
-    const vo::StageTimes& t = odometry.times;
+    const vo::StageTimes& t = times;
     const double values[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
     for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].add(values[i]);
 }

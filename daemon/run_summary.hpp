@@ -45,7 +45,9 @@ private:
 /// Counts and per-stage times over a run.
 class RunSummary {
 public:
-    void add(const vo::Odometry& odometry);
+    /// One processed frame: its counts from `odometry`, its stage times from `times` (the odometry's, plus what the
+    /// loop ran for it after its pose was out).
+    void add(const vo::Odometry& odometry, const vo::StageTimes& times);
     /// The time from a frame's capture (live) or its entry into the frame ring (replay) to its pose's publication.
     void add_latency_ms(double ms) { latency_ms_.add(ms); }
     void set_process(const ProcessTotals& totals) { process_ = totals; }

@@ -51,8 +51,6 @@ void VoLoop::process(std::uint64_t ring_index) {
     const Timestamp started = clock_();
     const vo::Odometry& vo_odometry = pipeline_.process(frame_);
     const Timestamp finished = clock_();
-    budget_.finish(started, finished);
-    set_pipeline_load();
     const vo::Odometry& odometry = scale_.estimator ? apply_scale(vo_odometry) : vo_odometry;
 
     if (odometry.state != vo::TrackingState::tracking && !pipeline_.last_error().empty()) {
@@ -67,8 +65,6 @@ void VoLoop::process(std::uint64_t ring_index) {
         }
     }
     sinks_.trajectory.add(odometry);
-    sinks_.summary.add(odometry);
-    period_.add(odometry);
     last_state_ = odometry.state;
     last_features_ = odometry.features;
     last_inliers_ = odometry.inliers;
@@ -86,6 +82,20 @@ void VoLoop::process(std::uint64_t ring_index) {
     const double latency_ms = seconds_between(clock_(), origin) * 1e3;
     sinks_.summary.add_latency_ms(latency_ms);
     period_.add_latency_ms(latency_ms);
+
+    // With the pose out, the keyframe's bundle adjustment: the frame's work, in its budget and its motion time.
+    const Timestamp refine_started = clock_();
+    if (auto refined = pipeline_.refine_map(); !refined)
+        refine_warnings_.warn(refine_started.seconds(), kLog, refined.message());
+    const Timestamp refine_finished = clock_();
+    budget_.finish(started, refine_finished);
+    set_pipeline_load();
+    vo::StageTimes times = odometry.times;
+    const double refine_ms = seconds_between(refine_finished, refine_started) * 1e3;
+    times.motion_ms += refine_ms;
+    times.total_ms += refine_ms;
+    sinks_.summary.add(odometry, times);
+    period_.add(times);
     if (!ready_sent_) send_ready("first frame processed: ready");
 }
 

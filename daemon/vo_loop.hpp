@@ -2,7 +2,8 @@
 // The VO loop of kuupvod (DESIGN.md: the budgeted loop). It always takes the newest frame from the frame ring; the
 // frames between that one and the one before were dropped, and FrameBudget counts them. Each taken frame goes
 // through the pipeline within the loop's budget (overruns counted, load shed when configured), into the trajectory
-// and the summary, and out as VO_POSE. Once per status period it reports VO_STATUS and an sd_notify STATUS= line,
+// and the summary, and out as VO_POSE; then a new keyframe's bundle adjustment runs (vo::Pipeline::refine_map), so
+// that it delays no pose but the next frame's at most, and its time counts in the frame's budget and motion stage. Once per status period it reports VO_STATUS and an sd_notify STATUS= line,
 // and it pings the systemd watchdog only while frames get processed.
 //
 // One thread calls everything here. Time comes from the clock it is given (the pipeline's work is measured
@@ -124,6 +125,7 @@ private:
     std::uint64_t publish_failures_ = 0;
     log::Throttle publish_warnings_{5.0};
     log::Throttle untracked_reports_{5.0};
+    log::Throttle refine_warnings_{5.0};
 };
 
 }  // namespace kuupvo::daemon

@@ -5,6 +5,11 @@
 //     auto pipeline = vo::Pipeline::create(calibration, config.vo, clock);   // once
 //     const vo::Odometry& odo = (*pipeline)->process(frame);                  // per frame
 //
+// A caller with a deadline per frame (the daemon, live or at realtime pace) defers the bundle adjustment:
+//     (*pipeline)->defer_map_refinement(true);                               // once
+//     const vo::Odometry& odo = (*pipeline)->process(frame);  ... publish odo ...
+//     (*pipeline)->refine_map();   // the new keyframe's bundle adjustment, after its pose is out
+//
 // Poses are T_w_c: camera -> world, where the world is the camera frame of the first frame. After a firewall reset
 // the pose continues from the last good pose (no jump to the origin) and reset_counter increments.
 #include <cstdint>
@@ -37,7 +42,9 @@ struct StageTimes {
     double preprocess_ms = 0;
     double features_ms = 0;   ///< detection and description, or KLT tracking plus replenishing corners
     double matching_ms = 0;
-    double motion_ms = 0;     ///< initialisation / PnP / rotation-only estimate, triangulation and bundle adjustment
+    /// Initialisation / PnP / rotation-only estimate, triangulation and the bundle adjustment (deferred: the last
+    /// keyframe's, when refine_map() was not called for it and process() ran it first)
+    double motion_ms = 0;
     double total_ms = 0;
 };
 
@@ -55,8 +62,8 @@ struct Odometry {
     int matches = 0;                ///< correspondences to the map / keyframe
     int inliers = 0;                ///< of those, inliers of the pose
     double quality = 0;             ///< 0..1: inlier share, scaled down when there are few inliers
-    /// On a keyframe: the map points it observes, in its camera frame [VO units], after the bundle adjustment
-    /// (the camera-height scale fits the ground to them); empty on other frames.
+    /// On a keyframe: the map points it observes, in its camera frame [VO units], after its bundle adjustment
+    /// (before it, when deferred); the camera-height scale fits the ground to them. Empty on other frames.
     std::vector<Eigen::Vector3d> keyframe_points_c;
     StageTimes times;
 };
@@ -74,6 +81,17 @@ public:
     /// Processes one frame (8-bit grey or BGR of the calibration's size). Never throws; a frame that cannot be used
     /// gives state lost (or initialising) with the reason in last_error().
     virtual const Odometry& process(const Frame& frame) = 0;
+
+    /// Deferred: a new keyframe's local bundle adjustment (vo.ba) waits for refine_map(), so that the keyframe's
+    /// pose, the one tracking gave it, can go out first, and the adjustment runs in the time before the next frame.
+    /// Not deferred (the default): process() runs it, and the keyframe's pose and points are the adjusted ones.
+    virtual void defer_map_refinement(bool deferred) = 0;
+
+    /// Deferred: the bundle adjustment of the keyframe the last process() made, and what follows from it (its
+    /// adjusted pose carried into the motion model, the points it removed forgotten). process() runs it first when
+    /// it is still pending, so the poses do not depend on whether, or when, this is called. True when an adjustment
+    /// ran; an error when it failed (the map then stays as it was). Not deferred: nothing is ever pending.
+    virtual Result<bool> refine_map() = 0;
 
     /// A firewall reset requested from outside (e.g. the camera was lost and came back): the map is dropped and
     /// tracking starts again from the last good pose.

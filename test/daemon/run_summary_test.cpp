@@ -49,7 +49,7 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
         odometry.keyframe_rule = k == 0 ? kuupvo::vo::KeyframeRule::median_distance
                                : k == 1 ? kuupvo::vo::KeyframeRule::none
                                         : kuupvo::vo::KeyframeRule::match_ratio;
-        summary.add(odometry);
+        summary.add(odometry, odometry.times);
         summary.add_latency_ms(20.0 + k);
     }
     summary.set_process({2.0, 1.5, 64 << 20});

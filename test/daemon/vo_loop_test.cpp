@@ -31,7 +31,8 @@ struct FakeClock {
 };
 
 /// Stands in for vo::Pipeline where the test is about time, not images: each frame's work takes cost_ms(level) on
-/// the fake clock, and every frame is tracked with a pose that encodes its sequence.
+/// the fake clock, and every frame is tracked with a pose that encodes its sequence. Every fourth frame is a
+/// keyframe, whose map refinement then takes refine_ms.
 class TimedPipeline final : public kuupvo::vo::Pipeline {
 public:
     TimedPipeline(FakeClock& clock, std::function<std::int64_t(int level)> cost_ms)
@@ -56,6 +57,14 @@ public:
         processed.push_back(static_cast<std::int64_t>(frame.sequence));
         return odometry_;
     }
+    void defer_map_refinement(bool) override {}
+    kuupvo::Result<bool> refine_map() override {
+        const auto sequence = static_cast<std::int64_t>(odometry_.sequence);
+        if (!odometry_.keyframe || (!refined.empty() && refined.back() == sequence)) return false;
+        clock_.ns += refine_ms * kMs;
+        refined.push_back(sequence);
+        return true;
+    }
     void reset() override { ++resets; }
     void set_load_level(int level, int max_level) override {
         level_ = level;
@@ -64,6 +73,8 @@ public:
     const std::string& last_error() const override { return error_; }
 
     std::vector<std::int64_t> processed;              ///< sequences, in order
+    std::vector<std::int64_t> refined;                ///< keyframes whose map refinement ran, in order
+    std::int64_t refine_ms = 0;
     std::vector<std::pair<int, int>> load_levels;     ///< every set_load_level call
     int resets = 0;
 
@@ -218,6 +229,28 @@ TEST_CASE("vo loop: a slow pipeline drops exactly the frames it had no time for,
     CHECK(latency.count == 9);
     CHECK(latency.mean == doctest::Approx(120.0));
     CHECK(latency.p99 == doctest::Approx(120.0));
+}
+
+TEST_CASE("vo loop: a keyframe's map refinement runs after its pose is out: in its budget, not in its latency") {
+    // Latency from the exposure: the rig writes a frame into the ring only when the loop looks for one.
+    LoopRig rig("refine", [](int) { return 10; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
+    rig.pipeline.refine_ms = 60;
+    rig.run_camera(16);
+    // Frame 0 is published at 10 ms, then refined until 70 ms; frame 1 (at 50 ms) waits for that, is published at
+    // 80 ms, and the loop is idle again when frame 2 arrives: nothing is dropped.
+    CHECK(rig.pipeline.refined == std::vector<std::int64_t>{0, 4, 8, 12});
+    const auto& c = rig.loop->budget().counters();
+    CHECK(c.processed == 16);
+    CHECK(c.dropped == 0);
+    CHECK(c.overruns == 4);  // the keyframes' 70 ms against the 50 ms budget
+    const auto latency = rig.summary.latency_stats();
+    CHECK(latency.count == 16);
+    CHECK(latency.median == doctest::Approx(10.0).epsilon(0.005));  // keyframes too: 70 ms with the refinement first
+    CHECK(latency.mean == doctest::Approx((12 * 10.0 + 4 * 30.0) / 16));
+    // The refinement is the frame's work: in its motion and total times.
+    const auto motion = rig.summary.stage_stats(3);
+    CHECK(motion.mean == doctest::Approx(4 * 60.0 / 16));
+    CHECK(rig.summary.stage_stats(4).mean == doctest::Approx((16 * 10.0 + 4 * 60.0) / 16));
 }
 
 TEST_CASE("vo loop: a live camera's latency counts from the exposure, in the summary and in VO_STATUS") {

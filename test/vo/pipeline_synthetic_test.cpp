@@ -210,3 +210,62 @@ TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) on
     REQUIRE(!true_slips.empty());
     test::check_slips_found_within_1s(true_slips, with_wheels.slips.episodes());
 }
+
+// The daemon defers a keyframe's bundle adjustment until its pose is out (vo::Pipeline::refine_map). The keyframe
+// then gets the pose tracking gave it; every other pose is the one an adjustment at once gives, whether
+// refine_map() ran after the keyframe or process() ran it first.
+TEST_CASE("pipeline: a deferred bundle adjustment waits for refine_map(), and the poses do not depend on who runs it") {
+    for (const auto mode : {vo::TrackingMode::feature_tracks, vo::TrackingMode::keyframe_matching}) {
+        vo::PipelineConfig config;
+        config.tracking.mode = mode;
+        if (mode == vo::TrackingMode::keyframe_matching) config.features.type = vo::FrontEndType::orb;
+        CAPTURE(static_cast<int>(mode));
+        const synth::SynthParams params = slow_fisheye_square(130);
+        auto sequence = synth::Sequence::create(params);
+        REQUIRE_MESSAGE(sequence.ok(), sequence.message());
+        const CameraCalibration calibration = synth::calibration_of(params.camera);
+        auto at_once = vo::Pipeline::create(calibration, config, steady_ns);
+        auto refined_after = vo::Pipeline::create(calibration, config, steady_ns);
+        auto refined_first = vo::Pipeline::create(calibration, config, steady_ns);
+        REQUIRE(at_once.ok());
+        REQUIRE(refined_after.ok());
+        REQUIRE(refined_first.ok());
+        (*refined_after)->defer_map_refinement(true);
+        (*refined_first)->defer_map_refinement(true);
+        int keyframes = 0, adjustments = 0, posed = 0, differing = 0;
+        for (int i = 0; i < (*sequence)->frames(); ++i) {
+            Frame frame;
+            frame.image = (*sequence)->render(i);
+            frame.sequence = static_cast<std::uint64_t>(i);
+            frame.capture_time = Timestamp::from_seconds((*sequence)->time(i));
+            const vo::Odometry a = (*at_once)->process(frame);
+            const vo::Odometry b = (*refined_after)->process(frame);
+            const vo::Odometry c = (*refined_first)->process(frame);
+            auto adjusted = (*refined_after)->refine_map();
+            REQUIRE_MESSAGE(adjusted.ok(), adjusted.message());
+            // The initialisation adjusts at once; every later keyframe waits.
+            const bool deferred_keyframe = b.keyframe && b.keyframe_rule != vo::KeyframeRule::initialisation;
+            CHECK(*adjusted == deferred_keyframe);
+            adjustments += *adjusted;
+            auto nothing = (*at_once)->refine_map();
+            REQUIRE(nothing.ok());
+            CHECK(!*nothing);
+
+            CHECK(b.has_pose == c.has_pose);
+            CHECK(b.keyframe == c.keyframe);
+            CHECK(b.T_w_c.translation() == c.T_w_c.translation());
+            CHECK(b.T_w_c.rotation().coeffs() == c.T_w_c.rotation().coeffs());
+            CHECK(a.has_pose == b.has_pose);
+            CHECK(a.keyframe == b.keyframe);
+            const bool same = a.T_w_c.translation() == b.T_w_c.translation() &&
+                              a.T_w_c.rotation().coeffs() == b.T_w_c.rotation().coeffs();
+            CHECK(same != deferred_keyframe);
+            differing += !same;
+            posed += b.has_pose;
+            keyframes += b.keyframe;
+        }
+        MESSAGE(keyframes << " keyframes, " << adjustments << " deferred adjustments; " << differing << " of " << posed
+                          << " poses differ from those with the adjustment at once");
+        CHECK(adjustments >= 2);
+    }
+}

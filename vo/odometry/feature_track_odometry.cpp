@@ -53,6 +53,8 @@ public:
           max_tracks_(config.features.max_features) {}
 
     const Odometry& process(const Frame& frame) override;
+    void defer_map_refinement(bool deferred) override { defer_map_refinement_ = deferred; }
+    Result<bool> refine_map() override;
     void reset() override { firewall_reset(); }
     void set_load_level(int level, int max_level) override {
         const double share = feature_share_at_load_level(level, max_level);
@@ -76,7 +78,8 @@ private:
     bool estimate_rotation_only();
     void triangulate_new_points();
     void make_keyframe();
-    void bundle_adjust(KeyframeId newest);
+    /// The window's bundle adjustment; `newest` is the keyframe whose adjusted pose the motion model takes.
+    Status bundle_adjust(KeyframeId newest);
     void forget_lost_points();
     void firewall_reset();
     void accept_pose(const Pose& T_w_c);
@@ -116,6 +119,8 @@ private:
     PnpResult pnp_result_;
     std::uint32_t resets_ = 0;
     int peak_inliers_since_keyframe_ = 0;
+    bool defer_map_refinement_ = false;
+    std::optional<KeyframeId> unadjusted_keyframe_;  // the keyframe whose bundle adjustment refine_map() owes
     Odometry odometry_;
     std::string error_;
 };
@@ -210,7 +215,8 @@ void TrackingVisualOdometry::try_initialise() {
     odometry_.inliers = two_view_.triangulated;
     odometry_.keyframe = true;
     odometry_.keyframe_rule = KeyframeRule::initialisation;
-    bundle_adjust(current);
+    // The initialisation's adjustment runs at once: the first pose is worth waiting for, and it happens once.
+    if (auto adjusted = bundle_adjust(current); !adjusted) error_ = adjusted.message();
     accept_pose(map_.keyframe(current)->T_w_c);
     policy_.reset();
     error_.clear();
@@ -286,19 +292,24 @@ void TrackingVisualOdometry::triangulate_new_points() {
     }
 }
 
-void TrackingVisualOdometry::bundle_adjust(KeyframeId newest) {
-    if (!config_.ba.enabled) return;
+Status TrackingVisualOdometry::bundle_adjust(KeyframeId newest) {
+    if (!config_.ba.enabled) return {};
     auto report = adjust_local_window(map_, config_.ba, focal_px_);
-    if (!report) {
-        error_ = "local bundle adjustment: " + report.message();
-        return;
-    }
+    if (!report) return make_error("local bundle adjustment: " + report.message());
     if (const Keyframe* kf = map_.keyframe(newest)) {
         T_w_c_ = kf->T_w_c;
         motion_.correct(kf->T_w_c);
-        odometry_.T_w_c = kf->T_w_c;
     }
     forget_lost_points();
+    return {};
+}
+
+Result<bool> TrackingVisualOdometry::refine_map() {
+    if (!unadjusted_keyframe_) return false;
+    const KeyframeId keyframe = *unadjusted_keyframe_;
+    unadjusted_keyframe_.reset();
+    if (auto adjusted = bundle_adjust(keyframe); !adjusted) return adjusted.error();
+    return true;
 }
 
 void TrackingVisualOdometry::forget_lost_points() {
@@ -323,7 +334,11 @@ void TrackingVisualOdometry::make_keyframe() {
             t.anchor_bearing = t.bearing;
         }
     }
-    bundle_adjust(id);
+    if (!config_.ba.enabled) return;
+    unadjusted_keyframe_ = id;
+    if (defer_map_refinement_) return;
+    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    odometry_.T_w_c = T_w_c_;
 }
 
 double TrackingVisualOdometry::median_keyframe_distance(bool tracked) const {
@@ -391,6 +406,7 @@ void TrackingVisualOdometry::track(const Pose& predicted_T_w_c) {
 
 void TrackingVisualOdometry::firewall_reset() {
     map_.clear();
+    unadjusted_keyframe_.reset();
     map_ready_ = false;
     policy_.reset();
     peak_inliers_since_keyframe_ = 0;
@@ -417,6 +433,9 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
     odometry_.state = map_ready_ ? TrackingState::lost : TrackingState::initialising;
     error_.clear();
     sequence_ = frame.sequence;
+    // The last keyframe's adjustment, when the caller did not run it after that frame.
+    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    const double refine_ms = elapsed_ms(mark);
 
     const Status preprocessed = preprocessor_.process(frame.image, image_);
     odometry_.times.preprocess_ms = elapsed_ms(mark);
@@ -452,7 +471,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         try_initialise();
     }
     complete_frame_result(odometry_, resets_, map_, config_.motion.pnp.min_inliers);
-    odometry_.times.motion_ms = elapsed_ms(mark);
+    odometry_.times.motion_ms = refine_ms + elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;
 }

@@ -75,6 +75,8 @@ public:
           clock_(std::move(clock)) {}
 
     const Odometry& process(const Frame& frame) override;
+    void defer_map_refinement(bool deferred) override { defer_map_refinement_ = deferred; }
+    Result<bool> refine_map() override;
     void reset() override { firewall_reset(); }
     void set_load_level(int level, int max_level) override {
         const double share = feature_share_at_load_level(level, max_level);
@@ -97,7 +99,8 @@ private:
     void carry_reference_forward(const std::vector<unsigned char>& keep_point_of_pair);
     void collect_map_correspondences(const Pose& predicted_T_w_c);
     void remember_descriptor(PointId id, int feature);
-    void bundle_adjust();
+    /// The window's bundle adjustment; the reference takes its keyframe's adjusted pose.
+    Status bundle_adjust();
     void start_over_from(ViewFeatures& view);
     void firewall_reset();
     void accept_pose(const Pose& T_w_c);
@@ -139,6 +142,8 @@ private:
     cv::Mat guided_descriptors_;
     std::vector<cv::DMatch> guided_matches_;
     std::uint32_t resets_ = 0;
+    bool defer_map_refinement_ = false;
+    bool unrefined_keyframe_ = false;  // the reference is a new map keyframe that refine_map() has not seen yet
     Odometry odometry_;
     std::string error_;
 };
@@ -204,6 +209,7 @@ void KeyframeVisualOdometry::start_over_from(ViewFeatures& view) {
 
 void KeyframeVisualOdometry::firewall_reset() {
     map_.clear();
+    unrefined_keyframe_ = false;
     point_descriptors_.clear();
     map_ready_ = false;
     policy_.reset();
@@ -249,7 +255,8 @@ void KeyframeVisualOdometry::try_initialise() {
     odometry_.inliers = two_view_.triangulated;
     odometry_.keyframe = true;
     odometry_.keyframe_rule = KeyframeRule::initialisation;
-    bundle_adjust();
+    // The initialisation's adjustment runs at once: the first pose is worth waiting for, and it happens once.
+    if (auto adjusted = bundle_adjust(); !adjusted) error_ = adjusted.message();
     const Keyframe* adjusted = map_.keyframe(*current_.map_keyframe);
     accept_pose(adjusted != nullptr ? adjusted->T_w_c : T_w_cur);
     policy_.reset();
@@ -257,16 +264,31 @@ void KeyframeVisualOdometry::try_initialise() {
     error_.clear();
 }
 
-void KeyframeVisualOdometry::bundle_adjust() {
-    if (!config_.ba.enabled) return;
+Status KeyframeVisualOdometry::bundle_adjust() {
+    if (!config_.ba.enabled) return {};
     auto report = adjust_local_window(map_, config_.ba, focal_px_);
-    if (!report) {
-        error_ = "local bundle adjustment: " + report.message();
-        return;
-    }
+    if (!report) return make_error("local bundle adjustment: " + report.message());
     if (reference_.map_keyframe) {
         if (const Keyframe* kf = map_.keyframe(*reference_.map_keyframe)) reference_.T_w_c = kf->T_w_c;
     }
+    return {};
+}
+
+Result<bool> KeyframeVisualOdometry::refine_map() {
+    if (!unrefined_keyframe_) return false;
+    unrefined_keyframe_ = false;
+    // The keyframe that make_map_keyframe() made is the reference now.
+    const Status adjusted = bundle_adjust();
+    if (adjusted && config_.ba.enabled) motion_.correct(reference_.T_w_c);
+    // Points removed by the adjustment or gone with the oldest keyframe no longer belong to the reference.
+    for (PointId& id : reference_.points) {
+        if (id != kNoPoint && map_.point(id) == nullptr) id = kNoPoint;
+    }
+    for (auto it = point_descriptors_.begin(); it != point_descriptors_.end();) {
+        it = map_.point(it->first) == nullptr ? point_descriptors_.erase(it) : std::next(it);
+    }
+    if (!adjusted) return adjusted.error();
+    return config_.ba.enabled;
 }
 
 void KeyframeVisualOdometry::carry_reference_forward(const std::vector<unsigned char>& keep_point_of_pair) {
@@ -313,19 +335,8 @@ void KeyframeVisualOdometry::make_map_keyframe() {
         current_.points[c] = id;
         remember_descriptor(id, c);
     }
-    bundle_adjust();
-    if (const Keyframe* kf = map_.keyframe(*current_.map_keyframe)) {
-        current_.T_w_c = kf->T_w_c;
-        motion_.correct(kf->T_w_c);
-        odometry_.T_w_c = kf->T_w_c;
-    }
-    // Points removed by the adjustment or gone with the oldest keyframe no longer belong to the new reference.
-    for (PointId& id : current_.points) {
-        if (id != kNoPoint && map_.point(id) == nullptr) id = kNoPoint;
-    }
-    for (auto it = point_descriptors_.begin(); it != point_descriptors_.end();) {
-        it = map_.point(it->first) == nullptr ? point_descriptors_.erase(it) : std::next(it);
-    }
+    // The adjustment, and what follows from it, is refine_map()'s, once this frame is the reference.
+    unrefined_keyframe_ = true;
 }
 
 void KeyframeVisualOdometry::collect_map_correspondences(const Pose& predicted_T_w_c) {
@@ -437,6 +448,9 @@ void KeyframeVisualOdometry::track() {
     // Without baseline nothing is triangulated: the frame only takes over the reference and its points.
     if (!no_baseline && !odometry_.rotation_only) make_map_keyframe();
     std::swap(reference_, current_);
+    if (!unrefined_keyframe_ || defer_map_refinement_) return;
+    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    odometry_.T_w_c = reference_.T_w_c;
 }
 
 const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
@@ -449,6 +463,9 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
     odometry_.T_w_c = motion_.last_good_T_w_c();
     odometry_.state = map_ready_ ? TrackingState::lost : TrackingState::initialising;
     error_.clear();
+    // The last keyframe's adjustment, when the caller did not run it after that frame.
+    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    const double refine_ms = elapsed_ms(mark);
 
     const Status preprocessed = preprocessor_.process(frame.image, image_);
     odometry_.times.preprocess_ms = elapsed_ms(mark);
@@ -497,7 +514,7 @@ const Odometry& KeyframeVisualOdometry::process(const Frame& frame) {
         try_initialise();
     }
     complete_frame_result(odometry_, resets_, map_, config_.motion.pnp.min_inliers);
-    odometry_.times.motion_ms = elapsed_ms(mark);
+    odometry_.times.motion_ms = refine_ms + elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;
 }
