@@ -58,8 +58,8 @@ void RunSummary::add(const vo::Odometry& odometry, const vo::StageTimes& times) 
         ++keyframes_by_rule_[static_cast<std::size_t>(odometry.keyframe_rule)];
     }
     resets_ = odometry.reset_counter;
-    const vo::StageTimes& t = times;
-    const double values[5] = {t.preprocess_ms, t.features_ms, t.matching_ms, t.motion_ms, t.total_ms};
+    const double values[5] = {times.preprocess_ms, times.features_ms, times.matching_ms, times.motion_ms,
+                              times.total_ms};
     for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].add(values[i]);
 }
 
@@ -78,18 +78,20 @@ void RunSummary::set_scale(const vo::MetricOdometry& last, const std::string& wh
     wheel_source_ = wheel_source;
 }
 
-std::string RunSummary::keyframe_rules_text() const {
-    std::string text;
-    for (std::size_t rule = 0; rule < keyframes_by_rule_.size(); ++rule) {
-        if (keyframes_by_rule_[rule] == 0) continue;
-        text += text.empty() ? " (" : ", ";
-        text += std::string(vo::rule_name(static_cast<vo::KeyframeRule>(rule))) + " " +
-                std::to_string(keyframes_by_rule_[rule]);
-    }
-    return text.empty() ? text : text + ")";
+std::vector<std::pair<std::string, std::uint64_t>> RunSummary::keyframes_by_rule() const {
+    std::vector<std::pair<std::string, std::uint64_t>> counts;
+    for (std::size_t rule = 0; rule < keyframes_by_rule_.size(); ++rule)
+        if (keyframes_by_rule_[rule] > 0)
+            counts.emplace_back(vo::rule_name(static_cast<vo::KeyframeRule>(rule)), keyframes_by_rule_[rule]);
+    return counts;
 }
 
 std::string RunSummary::report() const {
+    // " (median_distance 12, match_ratio 3)" after the keyframe count.
+    std::string rules;
+    for (const auto& [rule, count] : keyframes_by_rule())
+        rules += (rules.empty() ? " (" : ", ") + rule + " " + std::to_string(count);
+    if (!rules.empty()) rules += ")";
     std::ostringstream out;
     char line[400];
     out << "kuupvod replay summary\n";
@@ -110,7 +112,7 @@ std::string RunSummary::report() const {
                   static_cast<unsigned long long>(tracked_), static_cast<unsigned long long>(lost_),
                   static_cast<unsigned long long>(initialising_), static_cast<unsigned long long>(with_pose_),
                   frames_ ? 100.0 * static_cast<double>(with_pose_) / static_cast<double>(frames_) : 0.0,
-                  static_cast<unsigned long long>(keyframes_), keyframe_rules_text().c_str(), resets_);
+                  static_cast<unsigned long long>(keyframes_), rules.c_str(), resets_);
     out << line;
     if (scale_) {
         std::snprintf(line, sizeof line,
@@ -176,9 +178,7 @@ nlohmann::ordered_json RunSummary::to_json() const {
                      {"keyframes", keyframes_},
                      {"firewall_resets", resets_}};
     nlohmann::ordered_json rules = nlohmann::ordered_json::object();
-    for (std::size_t rule = 0; rule < keyframes_by_rule_.size(); ++rule)
-        if (keyframes_by_rule_[rule] > 0)
-            rules[std::string(vo::rule_name(static_cast<vo::KeyframeRule>(rule)))] = keyframes_by_rule_[rule];
+    for (const auto& [rule, count] : keyframes_by_rule()) rules[rule] = count;
     j["tracking"]["keyframes_by_rule"] = rules;
     nlohmann::ordered_json stages;
     for (std::size_t i = 0; i < 5; ++i) stages[kStageNames[i]] = stats_json(stage_stats(i));

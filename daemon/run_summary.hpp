@@ -64,8 +64,6 @@ public:
     std::uint64_t tracked() const { return tracked_; }
     std::uint64_t with_pose() const { return with_pose_; }
     std::uint64_t keyframes() const { return keyframes_; }
-    /// Keyframes made by `rule`.
-    std::uint64_t keyframes_by(vo::KeyframeRule rule) const { return keyframes_by_rule_[static_cast<std::size_t>(rule)]; }
     std::uint32_t resets() const { return resets_; }
     /// One stage's times over all frames [ms]; stage is an index into kStageNames.
     SampleStats stage_stats(std::size_t stage) const { return stage_ms_[stage].stats(); }
@@ -79,8 +77,8 @@ public:
     nlohmann::ordered_json to_json() const;
 
 private:
-    /// " (median_distance 12, match_ratio 3)": the keyframes by the rule that made them; empty for none.
-    std::string keyframe_rules_text() const;
+    /// The rules that made keyframes, by name, with their keyframe counts, in the enum's order.
+    std::vector<std::pair<std::string, std::uint64_t>> keyframes_by_rule() const;
 
     std::string source_;
     capture::FrameSourceCounters source_counters_;

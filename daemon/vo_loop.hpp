@@ -3,8 +3,9 @@
 // frames between that one and the one before were dropped, and FrameBudget counts them. Each taken frame goes
 // through the pipeline within the loop's budget (overruns counted, load shed when configured), into the trajectory
 // and the summary, and out as VO_POSE; then a new keyframe's bundle adjustment runs (vo::Pipeline::refine_map), so
-// that it delays no pose but the next frame's at most, and its time counts in the frame's budget and motion stage. Once per status period it reports VO_STATUS and an sd_notify STATUS= line,
-// and it pings the systemd watchdog only while frames get processed.
+// that it delays no pose but the next frame's at most, and its time counts in the frame's budget and motion stage.
+// Once per status period it reports VO_STATUS and an sd_notify STATUS= line, and it pings the systemd watchdog only
+// while frames get processed.
 //
 // One thread calls everything here. Time comes from the clock it is given (the pipeline's work is measured
 // between two readings of it) or as `now`, so tests run it on a fake clock.
