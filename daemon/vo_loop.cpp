@@ -109,6 +109,19 @@ const vo::Odometry& VoLoop::apply_scale(const vo::Odometry& odometry) {
     const vo::MetricOdometry& metric = scale_.estimator->update(odometry);
     metric_odometry_ = odometry;
     metric_odometry_.T_w_c = metric.T_w_c;
+    if (metric.awaiting_scale) {
+        // Its position would be in VO units: consumers see the metric odometry still initialising.
+        metric_odometry_.has_pose = false;
+        metric_odometry_.state = vo::TrackingState::initialising;
+        if (frames_awaiting_scale_++ == 0)
+            log::info(kLog, log::str("frame ", odometry.sequence, ": tracking; its pose waits for the scale's first "
+                                     "measurement (", scale_.estimator->config().first_scale_wait_s, " s at most)"));
+    } else if (frames_awaiting_scale_ > 0 && odometry.has_pose) {
+        log::info(kLog, log::str("frame ", odometry.sequence, ": poses go out at ", metric.metres_per_unit,
+                                 " m per VO unit after ", frames_awaiting_scale_, " frames withheld",
+                                 metric.source == vo::ScaleSource::none ? " (no scale measured yet: VO units)" : ""));
+        frames_awaiting_scale_ = 0;
+    }
 
     const vo::SlipEstimate& slip = metric.slip;
     if (slip.slipping) {

@@ -115,6 +115,7 @@ private:
     std::string last_keyframe_rule_;
     int applied_load_level_ = 0;
     vo::Odometry metric_odometry_;                 ///< the pipeline's odometry with the metric pose
+    std::uint64_t frames_awaiting_scale_ = 0;      ///< tracked frames withheld so far for want of a first scale
     std::optional<Timestamp> slip_started_;        ///< capture time of the first frame of the slip episode on
     Timestamp last_slip_frame_;                    ///< capture time of the last frame seen slipping
     bool ready_sent_ = false;

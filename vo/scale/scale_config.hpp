@@ -93,6 +93,9 @@ struct ScaleConfig {
     bool enabled = true;              ///< estimate the metric scale; false: poses stay in VO units
     double camera_height_m = 0.4;     ///< optical centre above the ground under the rover [m], [0.01, 100]
     double camera_pitch_down_deg = 15; ///< optical axis below the rover's forward axis [deg], [-45, 89]
+    double first_scale_wait_s = 10;   ///< a pose that has moved from the origin waits at most this long (capture
+                                      ///< time) for the scale's first measurement; after it, poses go out in VO
+                                      ///< units until one comes [s], [0, 3600]
     CameraHeightScaleConfig height;
     WheelScaleConfig wheels;
     ScaleFusionConfig fusion;
@@ -104,6 +107,7 @@ void describe(V& v, ScaleConfig& c) {
     v.field("enabled", c.enabled);
     v.field("camera_height_m", c.camera_height_m, config::Range<double>{0.01, 100});
     v.field("camera_pitch_down_deg", c.camera_pitch_down_deg, config::Range<double>{-45, 89});
+    v.field("first_scale_wait_s", c.first_scale_wait_s, config::Range<double>{0, 3600});
     v.section("height", c.height);
     v.section("wheels", c.wheels);
     v.section("fusion", c.fusion);

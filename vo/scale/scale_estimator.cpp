@@ -118,17 +118,25 @@ void ScaleEstimator::fuse() {
 
 void ScaleEstimator::integrate(const Odometry& odometry) {
     out_.has_pose = odometry.has_pose;
+    out_.awaiting_scale = false;
     if (!odometry.has_pose) return;  // the last metric pose stays, as the VO's does
     const Eigen::Vector3d& position = odometry.T_w_c.translation();
     const Eigen::Vector3d motion = last_vo_position_ ? Eigen::Vector3d(position - *last_vo_position_) : position;
     last_vo_position_ = position;
-    if (scale_) {
-        metric_position_ += *scale_ * (pending_vo_motion_ + motion);
-        pending_vo_motion_.setZero();
-    } else {
-        pending_vo_motion_ += motion;
+    pending_vo_motion_ += motion;
+    // A pose still at the origin (the initialisation's reference, a turn in place) is the same in any unit.
+    if (!scale_ && config_.enabled && !pending_vo_motion_.isZero()) {
+        if (!awaiting_since_) awaiting_since_ = odometry.capture_time;
+        if (seconds_between(odometry.capture_time, *awaiting_since_) < config_.first_scale_wait_s) {
+            out_.has_pose = false;
+            out_.awaiting_scale = true;
+            return;
+        }
+        scale_ = 1.0;  // waited long enough: VO units, relative_sigma stays infinite
     }
-    out_.T_w_c = Pose(odometry.T_w_c.rotation(), metric_position_ + pending_vo_motion_);
+    metric_position_ += scale_.value_or(1.0) * pending_vo_motion_;
+    pending_vo_motion_.setZero();
+    out_.T_w_c = Pose(odometry.T_w_c.rotation(), metric_position_);
 }
 
 const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {

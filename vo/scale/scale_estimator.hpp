@@ -9,8 +9,12 @@
 // small enough, scale_is_metric turns on.
 //
 // The metric trajectory integrates the VO's motion frame by frame at the scale of the moment, so a VO scale that
-// drifts slowly is followed without rewriting the past. Slip (slip_detector.hpp) compares that metric motion with
-// the wheels.
+// drifts slowly is followed without rewriting the past. Before the first measurement there is no scale of the
+// moment: a pose that has moved from the origin is withheld (awaiting_scale) and its motion is kept, to be taken at
+// the first scale that comes, so that the trajectory never starts in VO units and then jumps to metres. After
+// vo.scale.first_scale_wait_s without one (no ground in view, no wheel odometry), poses go out at 1 m per VO unit,
+// never called metric, and the first measurement applies from then on. Slip (slip_detector.hpp) compares the metric
+// motion with the wheels.
 //
 // Pure (DESIGN.md): the daemon feeds it wheel readings and the pipeline's odometry, one thread, no clock.
 //
@@ -39,7 +43,9 @@ enum class ScaleSource { none, camera_height, wheels, fused };
 std::string_view scale_source_name(ScaleSource source);
 
 struct MetricOdometry {
-    bool has_pose = false;           ///< as the VO's odometry
+    bool has_pose = false;           ///< as the VO's odometry, except while awaiting_scale
+    bool awaiting_scale = false;     ///< the VO has a pose away from the origin, but the scale has no measurement
+                                     ///< yet: withheld, T_w_c is the last pose given
     Pose T_w_c;                      ///< camera -> world, world as the VO's; metres once scale_is_metric
     double metres_per_unit = 1;      ///< the scale applied to the newest motion [m per VO unit]; 1 before any
     double relative_sigma = std::numeric_limits<double>::infinity();  ///< its 1-sigma uncertainty, relative
@@ -98,6 +104,7 @@ private:
     std::optional<Eigen::Vector3d> last_vo_position_;  // of the last frame with a pose
     Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();  // committed at known scales
     Eigen::Vector3d pending_vo_motion_ = Eigen::Vector3d::Zero();  // VO motion before any scale was known
+    std::optional<Timestamp> awaiting_since_;  // the first pose withheld for want of a scale
     MetricOdometry out_;
 };
 

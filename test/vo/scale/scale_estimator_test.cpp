@@ -194,3 +194,102 @@ TEST_CASE("scale estimator: the scale is held through the in-place turns, and me
     // At keyframes while driving the ground plane measures: the scale is fresh again.
     CHECK(run.longest_held_driving_s <= 0.5);  // a keyframe whose plane fit failed now and then
 }
+
+namespace {
+
+/// A tracked frame of a VO that has moved to `vo_position` [VO units], looking along its z axis.
+vo::Odometry tracked_at(double t, const Eigen::Vector3d& vo_position) {
+    vo::Odometry odometry;
+    odometry.capture_time = Timestamp::from_seconds(t);
+    odometry.has_pose = true;
+    odometry.state = vo::TrackingState::tracking;
+    odometry.T_w_c = Pose(Eigen::Matrix3d::Identity(), vo_position);
+    return odometry;
+}
+
+/// The same frame as a keyframe whose points lie on flat ground under a camera at the default mount (0.4 m up,
+/// pitched 15 degrees down) with a VO unit of `metres_per_unit`.
+vo::Odometry keyframe_over_ground(double t, const Eigen::Vector3d& vo_position, double metres_per_unit) {
+    vo::Odometry odometry = tracked_at(t, vo_position);
+    odometry.keyframe = true;
+    const double pitch = vo::deg_to_rad(15), height = 0.4 / metres_per_unit;
+    for (int i = 0; i < 8; ++i) {
+        for (int j = 0; j < 5; ++j) {
+            // Ahead by `along` and to the side by `across` on the ground, in the camera frame (x right, y down).
+            const double along = (1.0 + 0.4 * i) / metres_per_unit, across = (-1.0 + 0.5 * j) / metres_per_unit;
+            odometry.keyframe_points_c.emplace_back(-across, -std::sin(pitch) * along + std::cos(pitch) * height,
+                                                    std::cos(pitch) * along + std::sin(pitch) * height);
+        }
+    }
+    return odometry;
+}
+
+}  // namespace
+
+TEST_CASE("scale estimator: a pose that has moved before the first scale is withheld, then goes out at that scale "
+          "with no jump; the origin goes out at once") {
+    vo::ScaleConfig config;
+    config.wheels.enabled = false;
+    vo::ScaleEstimator estimator(config);
+    vo::Odometry origin = tracked_at(0.0, Eigen::Vector3d::Zero());
+    origin.state = vo::TrackingState::initialising;
+    const vo::MetricOdometry first = estimator.update(origin);
+    CHECK(first.has_pose);
+    CHECK_FALSE(first.awaiting_scale);
+
+    // The initialisation's keyframe sees no ground: no scale, so its position (in VO units) stays out.
+    vo::Odometry no_ground = tracked_at(0.1, {0, 0, 1.0});
+    no_ground.keyframe = true;
+    const vo::MetricOdometry withheld = estimator.update(no_ground);
+    CHECK_FALSE(withheld.has_pose);
+    CHECK(withheld.awaiting_scale);
+    CHECK(withheld.source == vo::ScaleSource::none);
+    CHECK(withheld.T_w_c.translation().norm() == 0.0);
+
+    // The next keyframe measures 0.5 m per VO unit: all the motion so far goes out at it.
+    const vo::MetricOdometry scaled = estimator.update(keyframe_over_ground(0.2, {0, 0, 1.5}, 0.5));
+    REQUIRE(scaled.has_pose);
+    CHECK_FALSE(scaled.awaiting_scale);
+    CHECK(scaled.source == vo::ScaleSource::camera_height);
+    CHECK(scaled.metres_per_unit == doctest::Approx(0.5).epsilon(1e-6));
+    CHECK(scaled.T_w_c.translation().z() == doctest::Approx(0.75).epsilon(1e-6));
+    const vo::MetricOdometry next = estimator.update(tracked_at(0.3, {0, 0, 1.7}));
+    CHECK(next.T_w_c.translation().z() == doctest::Approx(0.85).epsilon(1e-6));
+}
+
+TEST_CASE("scale estimator: with no measurement within vo.scale.first_scale_wait_s, poses go out in VO units, never "
+          "metric, and the first scale applies from then on") {
+    vo::ScaleConfig config;
+    config.wheels.enabled = false;
+    config.first_scale_wait_s = 1.0;
+    vo::ScaleEstimator estimator(config);
+    estimator.update(tracked_at(0.0, Eigen::Vector3d::Zero()));
+    // 0.1 VO units a frame at 10 Hz; the first withheld frame is at 0.1 s, so the wait ends at 1.1 s.
+    int withheld = 0;
+    double t = 0;
+    for (int k = 1; k <= 10; ++k) {
+        t = 0.1 * k;
+        if (estimator.update(tracked_at(t, {0, 0, t})).awaiting_scale) ++withheld;
+    }
+    CHECK(withheld == 10);
+    const vo::MetricOdometry waited = estimator.update(tracked_at(1.1, {0, 0, 1.1}));
+    REQUIRE(waited.has_pose);
+    CHECK_FALSE(waited.scale_is_metric);
+    CHECK(waited.source == vo::ScaleSource::none);
+    CHECK(waited.metres_per_unit == 1.0);
+    CHECK(waited.T_w_c.translation().z() == doctest::Approx(1.1));
+    const vo::MetricOdometry measured = estimator.update(keyframe_over_ground(1.2, {0, 0, 1.3}, 0.5));
+    CHECK(measured.metres_per_unit == doctest::Approx(0.5).epsilon(1e-6));
+    CHECK(measured.T_w_c.translation().z() == doctest::Approx(1.1 + 0.5 * 0.2).epsilon(1e-6));
+}
+
+TEST_CASE("scale estimator: with vo.scale off, every pose goes out at once in VO units") {
+    vo::ScaleConfig config;
+    config.enabled = false;
+    vo::ScaleEstimator estimator(config);
+    estimator.update(tracked_at(0.0, Eigen::Vector3d::Zero()));
+    const vo::MetricOdometry moved = estimator.update(tracked_at(0.1, {0, 0, 1.0}));
+    CHECK(moved.has_pose);
+    CHECK_FALSE(moved.awaiting_scale);
+    CHECK(moved.T_w_c.translation().z() == 1.0);
+}
