@@ -92,6 +92,8 @@ std::string RunSummary::report() const {
     for (const auto& [rule, count] : keyframes_by_rule())
         rules += (rules.empty() ? " (" : ", ") + rule + " " + std::to_string(count);
     if (!rules.empty()) rules += ")";
+    const std::string awaiting =
+        awaiting_scale_ > 0 ? " (" + std::to_string(awaiting_scale_) + " tracked, awaiting the first scale)" : "";
     std::ostringstream out;
     char line[400];
     out << "kuupvod replay summary\n";
@@ -104,13 +106,14 @@ std::string RunSummary::report() const {
     out << line;
     std::snprintf(line, sizeof line,
                   "  frames            %llu processed, %llu unreadable images skipped\n"
-                  "  tracking          %llu tracked, %llu lost, %llu initialising; %llu with a pose (%.1f%%)\n"
+                  "  tracking          %llu tracked, %llu lost, %llu initialising%s; %llu with a pose (%.1f%%)\n"
                   "  keyframes         %llu%s\n"
                   "  firewall resets   %u\n",
                   static_cast<unsigned long long>(frames_),
                   static_cast<unsigned long long>(source_counters_.images_skipped),
                   static_cast<unsigned long long>(tracked_), static_cast<unsigned long long>(lost_),
-                  static_cast<unsigned long long>(initialising_), static_cast<unsigned long long>(with_pose_),
+                  static_cast<unsigned long long>(initialising_), awaiting.c_str(),
+                  static_cast<unsigned long long>(with_pose_),
                   frames_ ? 100.0 * static_cast<double>(with_pose_) / static_cast<double>(frames_) : 0.0,
                   static_cast<unsigned long long>(keyframes_), rules.c_str(), resets_);
     out << line;
@@ -174,6 +177,7 @@ nlohmann::ordered_json RunSummary::to_json() const {
     j["tracking"] = {{"tracked", tracked_},
                      {"lost", lost_},
                      {"initialising", initialising_},
+                     {"awaiting_scale", awaiting_scale_},
                      {"with_pose", with_pose_},
                      {"keyframes", keyframes_},
                      {"firewall_resets", resets_}};

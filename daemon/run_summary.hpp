@@ -50,6 +50,8 @@ public:
     void add(const vo::Odometry& odometry, const vo::StageTimes& times);
     /// The time from a frame's capture (live) or its entry into the frame ring (replay) to its pose's publication.
     void add_latency_ms(double ms) { latency_ms_.add(ms); }
+    /// One of the frames added, tracked by the VO but its pose withheld until the scale's first measurement.
+    void add_awaiting_scale() { ++awaiting_scale_; }
     void set_process(const ProcessTotals& totals) { process_ = totals; }
     void set_source(const std::string& name, const capture::FrameSourceCounters& counters);
     /// The loop's totals at the end of the run.
@@ -85,6 +87,7 @@ private:
     LoopCounters loop_;
     double budget_ms_ = 0;
     std::uint64_t frames_ = 0, tracked_ = 0, with_pose_ = 0, lost_ = 0, initialising_ = 0, keyframes_ = 0;
+    std::uint64_t awaiting_scale_ = 0;  ///< of the initialising frames, those tracked but awaiting the first scale
     std::uint32_t resets_ = 0;
     std::array<std::uint64_t, vo::kKeyframeRuleCount> keyframes_by_rule_{};  ///< indexed by vo::KeyframeRule
     DurationStats stage_ms_[5];

@@ -113,6 +113,7 @@ const vo::Odometry& VoLoop::apply_scale(const vo::Odometry& odometry) {
         // Its position would be in VO units: consumers see the metric odometry still initialising.
         metric_odometry_.has_pose = false;
         metric_odometry_.state = vo::TrackingState::initialising;
+        sinks_.summary.add_awaiting_scale();
         if (frames_awaiting_scale_++ == 0)
             log::info(kLog, log::str("frame ", odometry.sequence, ": tracking; its pose waits for the scale's first "
                                      "measurement (", scale_.estimator->config().first_scale_wait_s, " s at most)"));

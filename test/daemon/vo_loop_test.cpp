@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "daemon/vo_loop.hpp"
+#include "vo/scale/scale_estimator.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
 #include "test/support/data.hpp"
 #include "test/support/fake_notify_socket.hpp"
@@ -109,7 +110,8 @@ struct LoopRig {
 
     /// The camera runs at 20 Hz (a 50 ms budget unless `config` sets one); WATCHDOG_USEC 400 ms pings every 200 ms.
     LoopRig(const char* tag, std::function<std::int64_t(int)> cost_ms, const LoopConfig& config = LoopConfig{},
-            kuupvo::daemon::LatencyOrigin latency_origin = kuupvo::daemon::LatencyOrigin::ring_write)
+            kuupvo::daemon::LatencyOrigin latency_origin = kuupvo::daemon::LatencyOrigin::ring_write,
+            kuupvo::daemon::VoLoopScale scale = {})
         : ring(tag),
           notify(dir.file("notify"), "400000"),
           notifier(SystemdNotifier::from_environment()),
@@ -134,7 +136,7 @@ struct LoopRig {
         REQUIRE(budget.ok());
         loop = std::make_unique<VoLoop>(*reader, pipeline, std::move(*budget), 1.0,
                                         kuupvo::daemon::VoLoopSinks{lcm.get(), notifier, trajectory, summary},
-                                        [this] { return clock.now(); }, kuupvo::daemon::VoLoopScale{}, latency_origin);
+                                        [this] { return clock.now(); }, scale, latency_origin);
     }
 
     /// The camera writes frame n into the ring; its dataset time is n * 50 ms.
@@ -427,4 +429,39 @@ TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status wi
     rig.loop->tick(Timestamp::from_ns(rig.clock.ns + 1000 * kMs));
     rig.drain_lcm();
     CHECK(int{rig.statuses.back().state} == int{kuupvo::status_t::STATE_TRACKING});
+}
+
+TEST_CASE("vo loop: poses that moved before the scale's first measurement go out as initialising, counted in the "
+          "summary, until vo.scale.first_scale_wait_s has passed") {
+    // The fake pipeline's keyframes carry no points, so the camera height never measures; no wheels.
+    kuupvo::vo::ScaleConfig scale_config;
+    scale_config.first_scale_wait_s = 0.3;
+    kuupvo::vo::ScaleEstimator estimator(scale_config);
+    LoopRig rig("scalewait", [](int) { return std::int64_t{10}; }, LoopConfig{},
+                kuupvo::daemon::LatencyOrigin::ring_write, kuupvo::daemon::VoLoopScale{&estimator, nullptr});
+    rig.run_camera(12);
+    REQUIRE(rig.poses.size() == 12);
+    const int tracking = kuupvo::pose_t::STATE_TRACKING, initialising = kuupvo::pose_t::STATE_INITIALISING;
+    // Frame 0 is the origin, the same in any unit. Frame 1 (at 0.05 s) is the first to have moved, so the wait ends
+    // at 0.35 s: frames 1 to 6 are withheld.
+    CHECK(rig.poses[0].tracking_state == tracking);
+    for (int k = 1; k <= 6; ++k) {
+        CAPTURE(k);
+        CHECK(rig.poses[static_cast<std::size_t>(k)].tracking_state == initialising);
+        CHECK(rig.poses[static_cast<std::size_t>(k)].position[0] == 0.0);
+    }
+    for (int k = 7; k < 12; ++k) {
+        CAPTURE(k);
+        CHECK(rig.poses[static_cast<std::size_t>(k)].tracking_state == tracking);
+        CHECK_FALSE(rig.poses[static_cast<std::size_t>(k)].scale_is_metric);
+        CHECK(rig.poses[static_cast<std::size_t>(k)].position[0] == static_cast<double>(k));  // VO units
+    }
+    CHECK(rig.summary.with_pose() == 6);
+    const auto j = rig.summary.to_json();
+    CHECK(j["tracking"]["initialising"] == 6);
+    CHECK(j["tracking"]["awaiting_scale"] == 6);
+    const std::string report = rig.summary.report();
+    CHECK_MESSAGE(report.find("6 initialising (6 tracked, awaiting the first scale); 6 with a pose") !=
+                      std::string::npos,
+                  report);
 }
