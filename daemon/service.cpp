@@ -138,9 +138,9 @@ Status run_service(std::unique_ptr<capture::FrameSource> source, const CameraCal
                             " m)" + (wheels ? " and wheel odometry from " + wheels->name() : " alone: no wheel odometry"));
     }
     use_opencv_threads(config.loop.threads);
-    // The keyframe's bundle adjustment stays inside process() (vo::Pipeline::defer_map_refinement off): deferred,
-    // the live system test's metric trajectory failed twice at its start (1.94 and 11.1 % of the path, against
-    // 0.17-0.24 % in four runs before), where the scale estimator publishes poses before its first ground plane.
+    // Where frames come at their own pace, a keyframe's bundle adjustment waits until its pose is out; at fast pace
+    // nothing waits for a pose, and the keyframe's pose and points are then the adjusted ones.
+    pipeline.defer_map_refinement(command_line.pace != Pace::fast);
     VoLoop loop(**reader, pipeline, std::move(*budget), config.lcm.status_hz,
                 VoLoopSinks{lcm.get(), notifier, trajectory, summary}, clock,
                 VoLoopScale{scale ? &*scale : nullptr, wheels.get()},
