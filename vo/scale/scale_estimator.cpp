@@ -158,7 +158,9 @@ const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {
     out_.held_s = last_measured_ ? seconds_between(odometry.capture_time, *last_measured_) : 0.0;
     out_.scale_is_metric = config_.enabled && scale_ && relative_sigma_ <= config_.fusion.metric_below;
 
-    if (config_.enabled && config_.slip.enabled && tracked && !wheels_.empty()) {
+    // Slip compares metres with the wheels: not while the pose waits for a measured scale, nor in VO units.
+    if (config_.enabled && config_.slip.enabled && tracked && !wheels_.empty() && out_.has_pose &&
+        out_.source != ScaleSource::none) {
         const SlipEstimate& slip = slip_.update(odometry.capture_time, out_.T_w_c.translation(), wheels_);
         if (slip.slipping || (slip.known && slip.ratio > config_.slip.clear_ratio)) slip_since_keyframe_ = true;
     }

@@ -258,20 +258,25 @@ TEST_CASE("scale estimator: a pose that has moved before the first scale is with
 }
 
 TEST_CASE("scale estimator: with no measurement within vo.scale.first_scale_wait_s, poses go out in VO units, never "
-          "metric, and the first scale applies from then on") {
+          "metric, and the first scale applies from then on; no slip while they wait") {
     vo::ScaleConfig config;
-    config.wheels.enabled = false;
+    config.wheels.enabled = false;  // the wheels' readings only feed the slip detector
     config.first_scale_wait_s = 1.0;
     vo::ScaleEstimator estimator(config);
+    estimator.add_wheel(WheelOdometrySample{Timestamp::from_seconds(0.0), 0.0});
     estimator.update(tracked_at(0.0, Eigen::Vector3d::Zero()));
-    // 0.1 VO units a frame at 10 Hz; the first withheld frame is at 0.1 s, so the wait ends at 1.1 s.
-    int withheld = 0;
-    double t = 0;
+    // 0.1 VO units and 0.05 m by the wheels a frame at 10 Hz; the first withheld frame is at 0.1 s, so the wait
+    // ends at 1.1 s. The withheld pose stays at the origin while the wheels turn: that is no slip.
+    int withheld = 0, slipping = 0;
     for (int k = 1; k <= 10; ++k) {
-        t = 0.1 * k;
-        if (estimator.update(tracked_at(t, {0, 0, t})).awaiting_scale) ++withheld;
+        const double t = 0.1 * k;
+        estimator.add_wheel(WheelOdometrySample{Timestamp::from_seconds(t), 0.5 * t});
+        const vo::MetricOdometry& metric = estimator.update(tracked_at(t, {0, 0, t}));
+        if (metric.awaiting_scale) ++withheld;
+        if (metric.slip.slipping) ++slipping;
     }
     CHECK(withheld == 10);
+    CHECK(slipping == 0);
     const vo::MetricOdometry waited = estimator.update(tracked_at(1.1, {0, 0, 1.1}));
     REQUIRE(waited.has_pose);
     CHECK_FALSE(waited.scale_is_metric);
