@@ -149,6 +149,30 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     CHECK(*first_keyframe_rule == vo::KeyframeRule::initialisation);
 }
 
+TEST_CASE("pipeline: fast in-place turns, 9 degrees a frame at 10 Hz, on the fisheye square: 98 % posed, ATE under "
+          "1 % of the path, every turn within 2 degrees") {
+    // The thesis's worst case: a quick turn on the spot at a low frame rate, where ORB-SLAM2 loses 38 frames.
+    synth::SynthParams params = slow_fisheye_square(150);
+    params.fps = 10;
+    params.trajectory.turn_rate_deg_s = 90;
+    const DriveResult result = drive(params, vo::PipelineConfig{});
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::sim3;
+    auto report = eval::evaluate(result.reference, result.estimate, options);
+    REQUIRE_MESSAGE(report.ok(), report.message());
+    const double path = report->ref_path_length_m;
+    const std::vector<double> turns = turn_errors_deg(result);
+    double worst_turn = 0;
+    for (double e : turns) worst_turn = std::max(worst_turn, e);
+    MESSAGE("fast turns: " << result.tracked << "/" << result.frames << " tracked, coverage " << report->coverage
+                           << ", ATE RMSE " << report->ape_translation_m.rmse << " m on " << path << " m, "
+                           << turns.size() << " turns, worst " << worst_turn << " deg");
+    REQUIRE(turns.size() >= 2);
+    CHECK(report->coverage >= 0.98);
+    CHECK(report->ape_translation_m.rmse <= 0.01 * path);
+    CHECK(worst_turn <= 2.0);
+}
+
 namespace {
 /// The metric trajectory of a ScaleEstimator and the slip episodes it found [s].
 struct MetricRun {

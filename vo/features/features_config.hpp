@@ -131,9 +131,11 @@ struct KltConfig {
     /// a coarse level lets it drift far enough to show (level 0 alone passed more wrong tracks at KITTI's motion:
     /// 92 % epipolar inliers against 94.5 %).
     int backward_pyramid_levels = 1;
-    /// Pyramid levels of the backward check of the search from a predicted pixel, 0..8. Those forward searches were
-    /// short and seldom wrong; the image's own level (0) cut the flow's instructions by a quarter against 1 (KITTI,
-    /// fisheye figure8, pinhole square under the ceiling light; callgrind), with the same ATE.
+    /// Pyramid levels of the backward check of the search from a predicted pixel, 0..8. That check starts as far
+    /// from its answer as the forward search began from where it ended (the guess's error, reversed), so a search
+    /// that slid onto another feature, as at the start of a fast turn, is not passed by a check begun at the right
+    /// answer. The image's own level (0) cut the flow's instructions by a quarter against 1 (KITTI, fisheye
+    /// figure8, pinhole square under the ceiling light; callgrind), with the same ATE.
     int guided_backward_pyramid_levels = 0;
     double min_eigen_threshold = 1e-4;  ///< weakest gradient structure tracked (cv::calcOpticalFlowPyrLK), 1e-8..1
 };

@@ -142,7 +142,12 @@ private:
                                  config_.min_eigen_threshold);
         const bool checked = config_.forward_backward_px > 0;
         if (checked) {
+            // From where the guess's error, reversed, puts it: as far from the start as the forward search began
+            // from its end, so that a search that slid onto a wrong feature is not let through by a backward search
+            // begun at the right answer.
             back_ = points;
+            if (guesses != nullptr)
+                for (std::size_t i = 0; i < points.size(); ++i) back_[i] += out.points[i] - (*guesses)[i];
             const int backward_levels =
                 guesses != nullptr ? config_.guided_backward_pyramid_levels : config_.backward_pyramid_levels;
             cv::calcOpticalFlowPyrLK(current_pyramid_, previous_pyramid_, out.points, back_, backward_found_,
