@@ -62,8 +62,8 @@ sequence_dir() { # name
 # base is config/kitti.json (ORB with keyframe matching); KLT follows tracks, so it runs in feature_tracks mode there,
 # and on the images as they are: KITTI's are rectified, so the config's undistortion only resamples them to a centred
 # principal point. ORB's ATE on this clip happens to be best with it (0.043 m, 0.22 m without; nearby ORB settings
-# give 0.08 to 0.57 m either way); KLT, on the camera's own model, does better without it (0.052 against 0.071 m,
-# with 12 % fewer instructions per frame).
+# give 0.08 to 0.57 m either way); KLT, on the camera's own model, does better without it (0.052 against 0.071 m
+# in the ninth session, with 12 % fewer instructions per frame).
 write_config() { # sequence front_end scale threads file
     /usr/bin/python3 - "$@" "/kuupvo-bench-$$" <<'PY'
 import json, sys
