@@ -7,6 +7,7 @@
 #include <chrono>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "test/support/slip_episodes.hpp"
@@ -106,6 +107,30 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
     return result;
 }
 
+/// A drive's accuracy as the issue measures it: coverage and ATE RMSE after Sim(3) alignment, and its turns.
+struct DriveAccuracy {
+    double coverage = 0, ate_m = 0, path_m = 0, worst_turn_deg = 0;
+    std::size_t turns = 0;
+};
+
+DriveAccuracy accuracy_of(const DriveResult& result, const char* name) {
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::sim3;
+    auto report = eval::evaluate(result.reference, result.estimate, options);
+    REQUIRE_MESSAGE(report.ok(), report.message());
+    DriveAccuracy accuracy;
+    accuracy.coverage = report->coverage;
+    accuracy.ate_m = report->ape_translation_m.rmse;
+    accuracy.path_m = report->ref_path_length_m;
+    const std::vector<double> turns = turn_errors_deg(result);
+    accuracy.turns = turns.size();
+    for (double e : turns) accuracy.worst_turn_deg = std::max(accuracy.worst_turn_deg, e);
+    MESSAGE(std::string(name) << ": " << result.tracked << "/" << result.frames << " tracked, coverage " << accuracy.coverage
+                 << ", ATE RMSE " << accuracy.ate_m << " m on " << accuracy.path_m << " m, " << accuracy.turns
+                 << " turns, worst " << accuracy.worst_turn_deg << " deg");
+    return accuracy;
+}
+
 }  // namespace
 
 TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed, ATE under 1 % of the path, "
@@ -127,24 +152,13 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
         if (step.rotation_angle() > vo::deg_to_rad(0.5)) ++turn_keyframes_by_distance;
     };
     const DriveResult result = drive(params, config, count_turn_keyframes);
-
-    eval::EvalOptions options;
-    options.align = eval::AlignMode::sim3;
-    auto report = eval::evaluate(result.reference, result.estimate, options);
-    REQUIRE_MESSAGE(report.ok(), report.message());
-    const double path = report->ref_path_length_m;
-    const std::vector<double> turns = turn_errors_deg(result);
-    double worst_turn = 0;
-    for (double e : turns) worst_turn = std::max(worst_turn, e);
-    MESSAGE("synthetic square: " << result.tracked << "/" << result.frames << " tracked, coverage "
-                                 << report->coverage << ", ATE RMSE " << report->ape_translation_m.rmse << " m on "
-                                 << path << " m, " << turns.size() << " turns, worst " << worst_turn << " deg");
-    REQUIRE(path > 2.0);       // the drive reached its third side
-    REQUIRE(turns.size() >= 2);
-    CHECK(report->coverage >= 0.98);
-    CHECK(report->ape_translation_m.rmse <= 0.01 * path);
-    CHECK(worst_turn <= 2.0);
-    CHECK(turn_keyframes_by_distance <= static_cast<int>(turns.size()));
+    const DriveAccuracy accuracy = accuracy_of(result, "synthetic square");
+    REQUIRE(accuracy.path_m > 2.0);  // the drive reached its third side
+    REQUIRE(accuracy.turns >= 2);
+    CHECK(accuracy.coverage >= 0.98);
+    CHECK(accuracy.ate_m <= 0.01 * accuracy.path_m);
+    CHECK(accuracy.worst_turn_deg <= 2.0);
+    CHECK(turn_keyframes_by_distance <= static_cast<int>(accuracy.turns));
     REQUIRE(first_keyframe_rule);
     CHECK(*first_keyframe_rule == vo::KeyframeRule::initialisation);
 }
@@ -155,22 +169,11 @@ TEST_CASE("pipeline: fast in-place turns, 9 degrees a frame at 10 Hz, on the fis
     synth::SynthParams params = slow_fisheye_square(150);
     params.fps = 10;
     params.trajectory.turn_rate_deg_s = 90;
-    const DriveResult result = drive(params, vo::PipelineConfig{});
-    eval::EvalOptions options;
-    options.align = eval::AlignMode::sim3;
-    auto report = eval::evaluate(result.reference, result.estimate, options);
-    REQUIRE_MESSAGE(report.ok(), report.message());
-    const double path = report->ref_path_length_m;
-    const std::vector<double> turns = turn_errors_deg(result);
-    double worst_turn = 0;
-    for (double e : turns) worst_turn = std::max(worst_turn, e);
-    MESSAGE("fast turns: " << result.tracked << "/" << result.frames << " tracked, coverage " << report->coverage
-                           << ", ATE RMSE " << report->ape_translation_m.rmse << " m on " << path << " m, "
-                           << turns.size() << " turns, worst " << worst_turn << " deg");
-    REQUIRE(turns.size() >= 2);
-    CHECK(report->coverage >= 0.98);
-    CHECK(report->ape_translation_m.rmse <= 0.01 * path);
-    CHECK(worst_turn <= 2.0);
+    const DriveAccuracy accuracy = accuracy_of(drive(params, vo::PipelineConfig{}), "fast turns");
+    REQUIRE(accuracy.turns >= 2);
+    CHECK(accuracy.coverage >= 0.98);
+    CHECK(accuracy.ate_m <= 0.01 * accuracy.path_m);
+    CHECK(accuracy.worst_turn_deg <= 2.0);
 }
 
 namespace {
