@@ -125,9 +125,9 @@ DriveAccuracy accuracy_of(const DriveResult& result, const char* name) {
     const std::vector<double> turns = turn_errors_deg(result);
     accuracy.turns = turns.size();
     for (double e : turns) accuracy.worst_turn_deg = std::max(accuracy.worst_turn_deg, e);
-    MESSAGE(std::string(name) << ": " << result.tracked << "/" << result.frames << " tracked, coverage " << accuracy.coverage
-                 << ", ATE RMSE " << accuracy.ate_m << " m on " << accuracy.path_m << " m, " << accuracy.turns
-                 << " turns, worst " << accuracy.worst_turn_deg << " deg");
+    MESSAGE(std::string(name) << ": " << result.tracked << "/" << result.frames << " tracked, coverage "
+                              << accuracy.coverage << ", ATE RMSE " << accuracy.ate_m << " m on " << accuracy.path_m
+                              << " m, " << accuracy.turns << " turns, worst " << accuracy.worst_turn_deg << " deg");
     return accuracy;
 }
 
