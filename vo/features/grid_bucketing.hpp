@@ -17,6 +17,12 @@ void bucket_indices(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_s
 void bucket_keypoints(std::vector<cv::KeyPoint>& keypoints, cv::Size image_size, const GridConfig& grid,
                       int max_total);
 
+/// The grid cell of `pixel` in an image of `image_size`, row by row: 0..cols * rows - 1.
+int grid_cell(const cv::Point2f& pixel, cv::Size image_size, const GridConfig& grid);
+
+/// Most features one cell may hold when at most max_total are kept: max_per_cell, or else an even share.
+int grid_cell_cap(const GridConfig& grid, int max_total);
+
 /// How many candidates to ask of a detector that takes a feature budget.
 int detector_budget(const GridConfig& grid, int max_total);
 

@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "vo/features/grid_bucketing.hpp"
+
 namespace kuupvo::vo {
 
 namespace {
@@ -23,11 +25,13 @@ constexpr auto by_cell = [](const auto& a, const auto& b) { return a.first < b.f
 }  // namespace
 
 FeatureTracks::FeatureTracks(FeatureFrontEnd& front_end, const DescriptorMatcher& matcher,
-                             const MatchingConfig& matching, const CameraModel& camera, double min_corner_distance_px)
+                             const MatchingConfig& matching, const CameraModel& camera, const GridConfig& grid,
+                             double min_corner_distance_px)
     : front_end_(front_end),
       matcher_(matcher),
       guided_(matching),
       camera_(camera),
+      grid_(grid),
       min_corner_distance_px_(min_corner_distance_px) {}
 
 bool FeatureTracks::start_track(const cv::Point2f& pixel, std::vector<Track>& into) {
@@ -110,9 +114,19 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
         for (const Track& t : tracks_) cv::circle(mask_, t.pixel, radius, cv::Scalar(0), cv::FILLED);
         if (auto ok = front_end_.detect(image, mask_, found_); !ok) return ok;
         features_found_ = static_cast<int>(found_.keypoints.size());
+        // The grid's cap counts the tracks a cell already holds: the new corners go to the cells that lost theirs,
+        // and a cell with little texture leaves its share of the budget unused instead of handing it to a crowded
+        // one (which only costs flow: at 1280x720 fisheye a third of it, where the sky fills the top cells).
+        const int cap = grid_.enabled ? grid_cell_cap(grid_, max_tracks) : max_tracks;
+        tracks_in_cell_.assign(grid_.enabled ? static_cast<std::size_t>(grid_.cols * grid_.rows) : 1, 0);
+        const auto cell_of_pixel = [&](const cv::Point2f& p) {
+            return static_cast<std::size_t>(grid_.enabled ? grid_cell(p, image.size(), grid_) : 0);
+        };
+        for (const Track& t : tracks_) ++tracks_in_cell_[cell_of_pixel(t.pixel)];
         for (const cv::KeyPoint& k : found_.keypoints) {
             if (static_cast<int>(tracks_.size()) >= max_tracks) break;
-            start_track(k.pt, tracks_);
+            int& in_cell = tracks_in_cell_[cell_of_pixel(k.pt)];
+            if (in_cell < cap && start_track(k.pt, tracks_)) ++in_cell;
         }
     }
     features_found_ = std::max(features_found_, static_cast<int>(tracks_.size()));

@@ -23,6 +23,7 @@
 #include "common/result.hpp"
 #include "vo/camera/camera_model.hpp"
 #include "vo/features/features.hpp"
+#include "vo/features/features_config.hpp"
 #include "vo/map/map.hpp"
 #include "vo/matching/descriptor_matcher.hpp"
 #include "vo/matching/guided_matcher.hpp"
@@ -47,10 +48,10 @@ struct Track {
 
 class FeatureTracks {
 public:
-    /// `matcher` and `matching` serve describing front-ends only; `min_corner_distance_px` keeps new KLT corners off
-    /// the tracked ones.
+    /// `matcher` and `matching` serve describing front-ends only; `grid` caps the tracks a cell holds when new KLT
+    /// corners fill the gaps, and `min_corner_distance_px` keeps those corners off the tracked ones.
     FeatureTracks(FeatureFrontEnd& front_end, const DescriptorMatcher& matcher, const MatchingConfig& matching,
-                  const CameraModel& camera, double min_corner_distance_px);
+                  const CameraModel& camera, const GridConfig& grid, double min_corner_distance_px);
 
     /// Detection (describing front-ends), or optical flow of every track plus corners in the gaps (tracking ones),
     /// keeping at most `max_tracks` tracks (the oldest). `predicted` holds one pixel per track in the new image
@@ -86,6 +87,7 @@ private:
     const DescriptorMatcher& matcher_;
     GuidedMatcher guided_;
     const CameraModel& camera_;
+    GridConfig grid_;
     double min_corner_distance_px_;
     std::vector<Track> tracks_;
     cv::Mat descriptors_;          // describing front-ends: row i describes tracks_[i]
@@ -101,6 +103,7 @@ private:
     std::vector<CellFlow> cell_flows_;
     std::vector<cv::Point2f> cell_flow_;
     std::vector<float> flow_x_, flow_y_;
+    std::vector<int> tracks_in_cell_;
     TrackedPoints flowed_;
     cv::Mat mask_;
 };

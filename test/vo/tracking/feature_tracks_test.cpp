@@ -41,7 +41,7 @@ TEST_CASE("feature tracks: a track born in the last frame starts from its neighb
     const auto matcher = kuupvo::vo::DescriptorMatcher::create(matching);
     REQUIRE(matcher.ok());
     const kuupvo::vo::CameraModel camera = kuupvo::test::kitti_camera();
-    kuupvo::vo::FeatureTracks tracks(**front_end, *matcher, matching, camera, 10.0);
+    kuupvo::vo::FeatureTracks tracks(**front_end, *matcher, matching, camera, features.grid, 10.0);
     const cv::Point2f flow(-kShift, 0);
     const auto flows_right = [&](const kuupvo::vo::Track& t) {
         return std::hypot(t.flow.x - flow.x, t.flow.y - flow.y) < 0.5;
@@ -75,4 +75,44 @@ TEST_CASE("feature tracks: a track born in the last frame starts from its neighb
     // About 80 % here; none without the neighbours' flow. The rest were born in a cell with fewer than three older
     // tracks (500 tracks over 120 cells), which gives no guess.
     CHECK(newborn_continued >= newborn * 3 / 4);
+}
+
+TEST_CASE("feature tracks: new KLT corners go to the grid cells that hold fewer tracks than their cap") {
+    // Two cells, left and right, each capped at half of the 400 tracks. Frame 0 has texture only on the left, so
+    // its tracks are all there. In frame 1 the right half has texture too, of less contrast (weaker corners): a
+    // refill by corner strength alone would give the left cell more than its cap.
+    kuupvo::vo::FeaturesConfig features;
+    features.type = kuupvo::vo::FrontEndType::klt;
+    features.max_features = 400;
+    features.grid.cols = 2;
+    features.grid.rows = 1;
+    auto front_end = kuupvo::vo::create_front_end(features);
+    REQUIRE(front_end.ok());
+    const kuupvo::vo::MatchingConfig matching;
+    const auto matcher = kuupvo::vo::DescriptorMatcher::create(matching);
+    REQUIRE(matcher.ok());
+    const kuupvo::vo::CameraModel camera = kuupvo::test::kitti_camera();
+    kuupvo::vo::FeatureTracks tracks(**front_end, *matcher, matching, camera, features.grid, 10.0);
+
+    const cv::Mat view = shifted_view(0, 0);
+    const cv::Rect right(view.cols / 2, 0, view.cols - view.cols / 2, view.rows);
+    cv::Mat left_only = view.clone();
+    left_only(right).setTo(128);
+    cv::Mat both = view.clone();
+    both(right).convertTo(both(right), CV_8UC1, 0.5, 64);
+    const auto count = [&] {
+        int left = 0, right_count = 0;
+        for (const auto& t : tracks.tracks()) (t.pixel.x < view.cols / 2 ? left : right_count) += 1;
+        return std::pair<int, int>(left, right_count);
+    };
+
+    REQUIRE(tracks.find(left_only, 400, {}).ok());
+    const auto [left0, right0] = count();
+    REQUIRE(left0 == 200);
+    REQUIRE(right0 == 0);
+    REQUIRE(tracks.find(both, 400, {}).ok());
+    const auto [left1, right1] = count();
+    MESSAGE("frame 1: ", left1, " tracks on the left, ", right1, " on the right");
+    CHECK(left1 <= 200);
+    CHECK(right1 == 200);
 }
