@@ -54,6 +54,10 @@ void describe(V& v, WheelScaleConfig& c) {
 /// Fusing the measurements of the recent keyframes.
 struct ScaleFusionConfig {
     int window_keyframes = 10;        ///< keyframes whose measurements are fused, [3, 10000]
+    /// Measurements younger than this are fused too, beyond the window_keyframes newest [s], [0, 3600]: where
+    /// keyframes come quickly (KITTI's 1.2 m per frame makes one at nearly every frame) ten keyframes span a
+    /// second, too little to average out the noise of each one's ground plane.
+    double window_s = 10;
     double outlier_mads = 3.0;        ///< measurements farther from the window's median than this many median
                                       ///< absolute deviations are rejected, [1, 100]
     int min_measurements = 5;         ///< inliers a source needs in the window before it counts, [1, 10000]
@@ -64,6 +68,7 @@ struct ScaleFusionConfig {
 template <class V>
 void describe(V& v, ScaleFusionConfig& c) {
     v.field("window_keyframes", c.window_keyframes, config::Range<int>{3, 10000});
+    v.field("window_s", c.window_s, config::Range<double>{0, 3600});
     v.field("outlier_mads", c.outlier_mads, config::Range<double>{1, 100});
     v.field("min_measurements", c.min_measurements, config::Range<int>{1, 10000});
     v.field("metric_below", c.metric_below, config::Range<double>{0.001, 1});

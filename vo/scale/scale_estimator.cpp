@@ -58,7 +58,7 @@ void ScaleEstimator::measure_wheels(const KeyframeRecord& newest) {
         const double wheel_m = *newest.wheel_m - *it->wheel_m;
         if (wheel_m >= config_.wheels.min_distance_m) {
             const double vo_distance = (newest.T_w_c.translation() - it->T_w_c.translation()).norm();
-            if (!slipped && vo_distance > 0) wheel_scales_.push_back(wheel_m / vo_distance);
+            if (!slipped && vo_distance > 0) wheel_scales_.push_back({newest.time, wheel_m / vo_distance});
             return;
         }
         slipped = slipped || it->slip_since_previous;
@@ -72,25 +72,35 @@ void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
     const std::size_t measurements_before = ground_heights_.size() + wheel_scales_.size();
     if (config_.height.enabled) {
         if (const auto plane = ground_.fit(odometry.keyframe_points_c))
-            ground_heights_.push_back(plane->height / config_.camera_height_m);
+            ground_heights_.push_back({record.time, plane->height / config_.camera_height_m});
     }
     if (config_.wheels.enabled) measure_wheels(record);
     if (ground_heights_.size() + wheel_scales_.size() > measurements_before) last_measured_ = odometry.capture_time;
     keyframes_.push_back(record);
     keep_newest(keyframes_, kMaxKeyframeRecords);
-    const auto window = static_cast<std::size_t>(config_.fusion.window_keyframes);
-    keep_newest(ground_heights_, window);
-    keep_newest(wheel_scales_, window);
+    keep_window(ground_heights_, record.time);
+    keep_window(wheel_scales_, record.time);
     fuse();
+}
+
+void ScaleEstimator::keep_window(std::deque<Measurement>& measurements, Timestamp newest) const {
+    const auto count = static_cast<std::size_t>(config_.fusion.window_keyframes);
+    while (measurements.size() > count &&
+           seconds_between(newest, measurements.front().time) > config_.fusion.window_s)
+        measurements.pop_front();
 }
 
 void ScaleEstimator::fuse() {
     const ScaleFusionConfig& f = config_.fusion;
-    RobustEstimate height = robust_estimate({ground_heights_.begin(), ground_heights_.end()}, f.outlier_mads,
-                                            config_.height.uncertainty);
+    const auto values = [](const std::deque<Measurement>& measurements) {
+        std::vector<double> out;
+        out.reserve(measurements.size());
+        for (const Measurement& m : measurements) out.push_back(m.value);
+        return out;
+    };
+    RobustEstimate height = robust_estimate(values(ground_heights_), f.outlier_mads, config_.height.uncertainty);
     if (height.inliers > 0) height.value = 1 / height.value;  // VO units per metre -> metres per VO unit
-    const RobustEstimate wheels = robust_estimate({wheel_scales_.begin(), wheel_scales_.end()}, f.outlier_mads,
-                                                  config_.wheels.uncertainty);
+    const RobustEstimate wheels = robust_estimate(values(wheel_scales_), f.outlier_mads, config_.wheels.uncertainty);
     out_.height_measurements = height.inliers;
     out_.wheel_measurements = wheels.inliers;
     const bool height_counts = height.inliers >= f.min_measurements;

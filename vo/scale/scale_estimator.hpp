@@ -1,5 +1,6 @@
 #pragma once
-// Metric scale for the monocular VO (vo.scale), fused from two sources over a sliding window of keyframes:
+// Metric scale for the monocular VO (vo.scale), fused from two sources over a sliding window of keyframes (the
+// newest vo.scale.fusion.window_keyframes, and any younger than window_s):
 //   camera height  at every keyframe, the ground plane under the camera (ground_plane.hpp) against the known
 //                  mounting height: needs no other sensor;
 //   wheels         at every keyframe, the wheel distance since an earlier keyframe against the VO's distance,
@@ -91,9 +92,17 @@ private:
     WheelDistanceHistory wheels_;
     SlipDetector slip_;
 
-    std::deque<double> ground_heights_;  // camera height [VO units per metre of it], one per keyframe with a ground
-                                         // plane: averaged before it is inverted, as 1/h is biased where h is noisy
-    std::deque<double> wheel_scales_;    // m per VO unit, one per usable keyframe pair
+    struct Measurement {
+        Timestamp time;  // of its keyframe
+        double value;
+    };
+    /// Drops the oldest measurements beyond vo.scale.fusion's window (keyframes and seconds) before `newest`.
+    void keep_window(std::deque<Measurement>& measurements, Timestamp newest) const;
+
+    std::deque<Measurement> ground_heights_;  // camera height [VO units per metre of it], one per keyframe with a
+                                              // ground plane: averaged before it is inverted, as 1/h is biased
+                                              // where h is noisy
+    std::deque<Measurement> wheel_scales_;    // m per VO unit, one per usable keyframe pair
     std::deque<KeyframeRecord> keyframes_;
     std::optional<std::uint32_t> reset_counter_;
     bool slip_since_keyframe_ = false;

@@ -298,3 +298,37 @@ TEST_CASE("scale estimator: with vo.scale off, every pose goes out at once in VO
     CHECK_FALSE(moved.awaiting_scale);
     CHECK(moved.T_w_c.translation().z() == 1.0);
 }
+
+TEST_CASE("scale estimator: the fusion window holds the newest vo.scale.fusion.window_keyframes measurements and "
+          "any younger than window_s") {
+    vo::ScaleConfig config;
+    config.wheels.enabled = false;
+    config.fusion.window_keyframes = 10;
+    config.fusion.window_s = 2.95;
+    const auto run = [&](double keyframe_interval_s) {
+        // 40 keyframes: the first 20 measure 0.5 m per VO unit, the last 20 0.48 (a step small enough to pass the
+        // outlier test, to show which measurements are in the window).
+        vo::ScaleEstimator estimator(config);
+        estimator.update(tracked_at(0.0, Eigen::Vector3d::Zero()));
+        vo::MetricOdometry last;
+        for (int k = 1; k <= 40; ++k) {
+            const double metres_per_unit = k <= 20 ? 0.5 : 0.48;
+            last = estimator.update(keyframe_over_ground(k * keyframe_interval_s, {0, 0, 0.1 * k}, metres_per_unit));
+        }
+        return last;
+    };
+    // Keyframes 0.1 s apart (as at KITTI): the last 2.95 s hold the 30 from keyframe 11 on, 10 of them at 0.5. The
+    // mean of their camera heights in VO units per metre, inverted: 1 / ((10 / 0.5 + 20 / 0.48) / 30).
+    const vo::MetricOdometry dense = run(0.1);
+    CHECK(dense.height_measurements == 30);
+    CHECK(dense.metres_per_unit == doctest::Approx(30 / (10 / 0.5 + 20 / 0.48)).epsilon(1e-6));
+    // Keyframes 1 s apart (as on the rover): 2.95 s hold only 3, so the newest 10 are the window, all at 0.48.
+    const vo::MetricOdometry sparse = run(1.0);
+    CHECK(sparse.height_measurements == 10);
+    CHECK(sparse.metres_per_unit == doctest::Approx(0.48).epsilon(1e-6));
+    // window_s 0: keyframes only.
+    config.fusion.window_s = 0;
+    const vo::MetricOdometry counted = run(0.1);
+    CHECK(counted.height_measurements == 10);
+    CHECK(counted.metres_per_unit == doctest::Approx(0.48).epsilon(1e-6));
+}
