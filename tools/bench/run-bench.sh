@@ -63,7 +63,10 @@ sequence_dir() { # name
 # and on the images as they are: KITTI's are rectified, so the config's undistortion only resamples them to a centred
 # principal point. ORB's ATE on this clip happens to be best with it (0.043 m, 0.22 m without; nearby ORB settings
 # give 0.08 to 0.57 m either way); KLT, on the camera's own model, does better without it (0.052 against 0.071 m
-# in the ninth session, with 12 % fewer instructions per frame).
+# in the ninth session, with 12 % fewer instructions per frame). KLT also keeps 1000 tracks instead of 1500: KITTI's
+# frames have half the pixels of the rover's 1280x720, so 1000 there are still denser than the rover's 1500 (at 1500
+# the grid's cells hold a track per 17x17 px), and the flow's work goes with the track count (callgrind, eleventh
+# session: 125 -> 99 million instructions per frame, ATE 0.024 -> 0.022 m; at 800: 89 million, 0.047 m).
 write_config() { # sequence front_end scale threads file
     /usr/bin/python3 - "$@" "/kuupvo-bench-$$" <<'PY'
 import json, sys
@@ -75,6 +78,8 @@ vo.setdefault("preprocess", {})["downscale"] = 1.0 / float(scale)
 if front_end == "klt":
     vo.setdefault("tracking", {})["mode"] = "feature_tracks"
     vo.setdefault("preprocess", {})["undistort"] = False
+    if sequence == "kitti":
+        vo["features"]["max_features"] = 1000
 # The VO's own trajectory: the metric scale, fitted online, would fold its own error into the front-ends' ATE.
 vo.setdefault("scale", {})["enabled"] = False
 config.setdefault("loop", {})["threads"] = int(threads)
