@@ -219,9 +219,10 @@ def main():
         "",
         f"Method: every combination replayed {args.repeat} times at fast pace (every frame, each as soon as the last "
         "is done) after one warm-up run per sequence; the figures are the medians over the repetitions. Times are "
-        "kuupvod's own per-frame stage times (mean ± standard deviation over the frames, ms). 1 core: kuupvod pinned "
-        "to CPU 0 with loop.threads 1; all cores: OpenCV's parallel loops on every core, and the capture thread "
-        "(image decoding) beside the VO loop, run at the larger scales only (THREADED_SCALES). FPS = 1000 / mean total ms. CPU is the process's CPU time over its wall "
+        "kuupvod's own per-frame stage times (mean ± standard deviation over the frames, ms). 1 core: loop.threads 1, "
+        "the VO single-threaded, while the capture thread decodes the next image (replay only: a camera's frames "
+        "need no decoding) on another core; all cores: OpenCV's parallel loops on every core, run at the larger "
+        "scales only (THREADED_SCALES). The realtime runs with 1 core pin all of kuupvod to CPU 0. FPS = 1000 / mean total ms. CPU is the process's CPU time over its wall "
         "time, all threads. ATE RMSE after Sim(3) alignment (kuupvo-eval), on the same runs, of the VO's own trajectory "
         "(vo.scale off; the realtime runs below keep the default metric scale).",
         "",

@@ -11,7 +11,11 @@
 #   SEQUENCES ("kitti synthetic")  kitti-mini-straight (from ../shared/data or $KUUPVO_DATA) and a 1280x720 fisheye
 #                           square drive with four tank turns (kuupvo-synth, rendered once into $BUILD/bench)
 #   FRAMES (280)            frames of the synthetic drive (280 close the square)
-#   THREADS ("1 0")         loop.threads per mode: 1 = single-threaded on one core (taskset), 0 = every core
+#   THREADS ("1 0")         loop.threads per mode: 1 = the VO single-threaded (one core's work), 0 = every core.
+#                           At fast pace neither is pinned: the capture thread decodes the next PNG meanwhile, work
+#                           a camera's frames do not need, and pinned to the VO's core it ran inside the VO's stage
+#                           times (KITTI, KLT: median 13.2 ms pinned, 10.6 ms not, same binary, eleventh session).
+#                           The realtime runs with 1 are pinned to CPU 0 (taskset): the daemon on one core.
 #   THREADED_SCALES ("1 0.5")  the scales that also run in the modes other than 1 (the gain of threads shows
 #                           at the large scales; the small ones would only double the bench's time)
 #   RESULTS (bench)         where results.md and the plot go
@@ -35,7 +39,8 @@ if [ -z "${FRONT_ENDS:-}" ]; then
     grep -q 'KUUPVO_HAVE_XFEATURES2D 1' "$features" && FRONT_ENDS="$FRONT_ENDS surf"
     grep -q 'KUUPVO_HAVE_OPENCV_CUDA 1' "$features" && FRONT_ENDS="$FRONT_ENDS cuda_orb"
 fi
-command -v taskset > /dev/null || { echo "bench: taskset (util-linux) is needed for the single-core runs" >&2; exit 1; }
+command -v taskset > /dev/null ||
+    { echo "bench: taskset (util-linux) is needed for the single-core realtime runs" >&2; exit 1; }
 mkdir -p "$out/runs" "$results"
 runs="$out/runs.jsonl"
 : > "$runs"
@@ -95,10 +100,8 @@ run_one() { # sequence front_end scale threads repetition
     dir="$out/runs/$sequence-$front_end-$scale-t$threads-$repetition"
     mkdir -p "$dir"
     write_config "$sequence" "$front_end" "$scale" "$threads" "$dir/config.json"
-    pin=""
-    [ "$threads" = 1 ] && pin="taskset -c 0"
     status=0
-    $pin "$bin/kuupvod" --config "$dir/config.json" --replay "$(sequence_dir "$sequence")" --no-progress \
+    "$bin/kuupvod" --config "$dir/config.json" --replay "$(sequence_dir "$sequence")" --no-progress \
         --trajectory "$dir/estimate.tum" --summary-json "$dir/summary.json" > "$dir/summary.txt" 2> "$dir/log.txt" \
         || status=$?
     reference="$(sequence_dir "$sequence")/groundtruth.txt"
