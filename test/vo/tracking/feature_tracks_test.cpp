@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -26,6 +28,25 @@ cv::Mat shifted_view(int frame, int shift_px) {
     return texture(cv::Rect(frame * shift_px, 0, 1226, 370)).clone();
 }
 
+/// Feature tracks on a KLT front-end of `features` (its type set to klt), through KITTI's camera.
+struct KltTracks {
+    explicit KltTracks(kuupvo::vo::FeaturesConfig features) {
+        features.type = kuupvo::vo::FrontEndType::klt;
+        auto made = kuupvo::vo::create_front_end(features);
+        REQUIRE(made.ok());
+        front_end = std::move(*made);
+        auto made_matcher = kuupvo::vo::DescriptorMatcher::create(matching);
+        REQUIRE(made_matcher.ok());
+        matcher.emplace(std::move(*made_matcher));
+        tracks.emplace(*front_end, *matcher, matching, camera, features.grid, 10.0);
+    }
+    kuupvo::vo::MatchingConfig matching;
+    kuupvo::vo::CameraModel camera = kuupvo::test::kitti_camera();
+    std::unique_ptr<kuupvo::vo::FeatureFrontEnd> front_end;
+    std::optional<kuupvo::vo::DescriptorMatcher> matcher;
+    std::optional<kuupvo::vo::FeatureTracks> tracks;
+};
+
 }  // namespace
 
 TEST_CASE("feature tracks: a track born in the last frame starts from its neighbours' flow, beyond the reach of "
@@ -33,15 +54,8 @@ TEST_CASE("feature tracks: a track born in the last frame starts from its neighb
     // 150 px per frame: more than the full pyramid search reaches (about 90 px with 11 px windows over 5 levels),
     // so only a guess finds a point again.
     constexpr int kShift = 150;
-    kuupvo::vo::FeaturesConfig features;
-    features.type = kuupvo::vo::FrontEndType::klt;
-    auto front_end = kuupvo::vo::create_front_end(features);
-    REQUIRE(front_end.ok());
-    const kuupvo::vo::MatchingConfig matching;
-    const auto matcher = kuupvo::vo::DescriptorMatcher::create(matching);
-    REQUIRE(matcher.ok());
-    const kuupvo::vo::CameraModel camera = kuupvo::test::kitti_camera();
-    kuupvo::vo::FeatureTracks tracks(**front_end, *matcher, matching, camera, features.grid, 10.0);
+    KltTracks klt{kuupvo::vo::FeaturesConfig{}};
+    kuupvo::vo::FeatureTracks& tracks = *klt.tracks;
     const cv::Point2f flow(-kShift, 0);
     const auto flows_right = [&](const kuupvo::vo::Track& t) {
         return std::hypot(t.flow.x - flow.x, t.flow.y - flow.y) < 0.5;
@@ -82,17 +96,11 @@ TEST_CASE("feature tracks: new KLT corners go to the grid cells that hold fewer 
     // its tracks are all there. In frame 1 the right half has texture too, of less contrast (weaker corners): a
     // refill by corner strength alone would give the left cell more than its cap.
     kuupvo::vo::FeaturesConfig features;
-    features.type = kuupvo::vo::FrontEndType::klt;
     features.max_features = 400;
     features.grid.cols = 2;
     features.grid.rows = 1;
-    auto front_end = kuupvo::vo::create_front_end(features);
-    REQUIRE(front_end.ok());
-    const kuupvo::vo::MatchingConfig matching;
-    const auto matcher = kuupvo::vo::DescriptorMatcher::create(matching);
-    REQUIRE(matcher.ok());
-    const kuupvo::vo::CameraModel camera = kuupvo::test::kitti_camera();
-    kuupvo::vo::FeatureTracks tracks(**front_end, *matcher, matching, camera, features.grid, 10.0);
+    KltTracks klt(features);
+    kuupvo::vo::FeatureTracks& tracks = *klt.tracks;
 
     const cv::Mat view = shifted_view(0, 0);
     const cv::Rect right(view.cols / 2, 0, view.cols - view.cols / 2, view.rows);
