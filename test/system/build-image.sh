@@ -74,6 +74,14 @@ find "$root/lib/modules/$kver" -name 'vivid.ko*' | grep -q . || fail "the image 
 # v4l2loopback for the image kernel, built here with this machine's gcc (Debian 12's, the one the kernel was built
 # with) against that kernel's headers.
 headers=/usr/src/linux-headers-$kver
+if [ ! -f "$headers/Makefile" ]; then
+    # The mirror moved to a newer kernel since this machine's package lists were read (install-deps.sh then found
+    # linux-headers-amd64 installed, for the older one): the image's kernel names the headers it needs.
+    echo "system-test: installing linux-headers-$kver for the image kernel" >&2
+    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
+    { $sudo apt-get update -q && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q "linux-headers-$kver"; } >&2 ||
+        true
+fi
 [ -f "$headers/Makefile" ] || fail "building v4l2loopback for the image kernel $kver needs its headers on this machine:
   apt-get install linux-headers-$kver   (tools/build/install-deps.sh --system-test installs those of the mirror's current kernel)"
 module_work=$image/v4l2loopback
