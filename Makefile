@@ -148,7 +148,8 @@ demo: all
 # The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale": the VO with
 # Sim(3) alignment, the metric scale with SE(3)): a report, not a test.
 accuracy: all
-	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) PARTS="$(PARTS)" tools/accuracy/run-accuracy.sh $(BUILD)
+	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) SEEDS="$(SEEDS)" PARTS="$(PARTS)" \
+		tools/accuracy/run-accuracy.sh $(BUILD)
 
 # The performance study (issue 8): every front-end, image scale and threading mode on KITTI and a synthetic drive,
 # speed beside accuracy, into bench/results.md and bench/speed_accuracy.png. REPEAT, FRONT_ENDS, SCALES, SEQUENCES,
@@ -192,6 +193,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= PARTS=vo|scale] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

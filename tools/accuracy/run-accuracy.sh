@@ -10,11 +10,14 @@
 #   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, PARTS ("vo scale")
 #   picks the tables, e.g. for a quick look at the scale alone:
 #   make accuracy FRAMES=300 WIDTH=640 HEIGHT=360 PARTS=scale
+#   SEEDS ("1") renders the VO's drives on each of these terrains (kuupvo-synth --seed): a short run on one terrain
+#   moves by about 30 % with any harmless change, so compare short runs over several, e.g. SEEDS="1 2 3".
 set -eu
 build="${1:-build}"
 bin="$build/bin"
 out="$build/accuracy"
 frames="${FRAMES:-2000}"
+seeds="${SEEDS:-1}"
 width="${WIDTH:-1280}"
 height="${HEIGHT:-720}"
 front_ends="${FRONT_ENDS:-klt orb}"
@@ -124,18 +127,20 @@ run_one() { # name sequence_dir front_end [config]
     fi
 }
 
-render() { # trajectory model lighting: renders the sequence once, prints its folder
-    trajectory="$1"; model="$2"; lighting="$3"
+render() { # trajectory model lighting [seed]: renders the sequence once, prints its folder
+    trajectory="$1"; model="$2"; lighting="$3"; seed="${4:-1}"
     # A pinhole cannot see 160 degrees: it gets a 100 degree lens, the widest that stays well conditioned.
     fov=160
     [ "$model" = pinhole ] && fov=100
     sequence="$out/$trajectory-$model-$lighting-${width}x$height-$frames"
+    # Seed 1 keeps the name it always had, so that earlier renders are reused.
+    [ "$seed" = 1 ] || sequence="$sequence-seed$seed"
     if ! grep -q "\"slip_sigma\": $wheel_noise" "$sequence/params.json" 2> /dev/null; then
         echo "accuracy: rendering $(basename "$sequence")" >&2
         rm -rf "$sequence"
         "$bin/kuupvo-synth" --trajectory "$trajectory" --model "$model" --lighting "$lighting" --fov "$fov" \
             --frames "$frames" --width "$width" --height "$height" --set "wheel_odometry.slip_sigma=$wheel_noise" \
-            --out "$sequence" > /dev/null
+            --seed "$seed" --out "$sequence" > /dev/null
     fi
     echo "$sequence"
 }
@@ -175,11 +180,13 @@ case " $parts " in *" vo "*)
         echo "| run | front-end | frames | with pose | coverage | path [m] | ATE RMSE [m] | ATE / path | in-place turns: worst error [deg] |"
         echo "|---|---|---|---|---|---|---|---|---|"
     } >> "$report"
-    for trajectory in square figure8; do
-        for model in fisheye pinhole; do
-            for lighting in sun ceiling; do
-                sequence="$(render "$trajectory" "$model" "$lighting")"
-                for front_end in $front_ends; do run_one "$(basename "$sequence")" "$sequence" "$front_end"; done
+    for seed in $seeds; do
+        for trajectory in square figure8; do
+            for model in fisheye pinhole; do
+                for lighting in sun ceiling; do
+                    sequence="$(render "$trajectory" "$model" "$lighting" "$seed")"
+                    for front_end in $front_ends; do run_one "$(basename "$sequence")" "$sequence" "$front_end"; done
+                done
             done
         done
     done
