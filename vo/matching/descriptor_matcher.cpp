@@ -6,6 +6,7 @@
 #include <opencv2/flann.hpp>
 
 #include "common/log.hpp"
+#include "vo/matching/hamming_distance.hpp"
 
 namespace kuupvo::vo {
 
@@ -75,6 +76,32 @@ void keep_one_match_per_train(std::vector<cv::DMatch>& matches) {
               [](const cv::DMatch& a, const cv::DMatch& b) { return a.queryIdx < b.queryIdx; });
 }
 
+namespace {
+
+/// Brute force for binary descriptors, on hamming_nearest: the same matches as OpenCV's BFMatcher, at a fraction of
+/// its cost.
+template <typename WithinLimit>
+void match_binary_brute_force(const MatchingConfig& config, const Features& query, const Features& train,
+                              const WithinLimit& within_limit, std::vector<cv::DMatch>& out) {
+    std::vector<TwoNearest> forward, backward;
+    const bool cross_check = config.filter != MatchFilter::ratio_test;
+    hamming_nearest(query.descriptors, train.descriptors, forward, cross_check ? &backward : nullptr);
+    for (int q = 0; q < static_cast<int>(forward.size()); ++q) {
+        const TwoNearest& n = forward[static_cast<std::size_t>(q)];
+        const cv::DMatch m(q, n.index, static_cast<float>(n.distance));
+        if (!within_limit(m)) continue;
+        if (cross_check) {
+            if (backward[static_cast<std::size_t>(n.index)].index == q) out.push_back(m);
+        } else if (n.second_distance == INT_MAX ||
+                   m.distance < config.ratio * static_cast<float>(n.second_distance)) {
+            // With a single neighbour (a one-feature train set) there is nothing to be confused with.
+            out.push_back(m);
+        }
+    }
+}
+
+}  // namespace
+
 Status DescriptorMatcher::match(const Features& query, const Features& train, std::vector<cv::DMatch>& out) const {
     out.clear();
     if (auto ok = check_matchable(query, train); !ok) return ok;
@@ -85,6 +112,11 @@ Status DescriptorMatcher::match(const Features& query, const Features& train, st
     const auto within_limit = [this](const cv::DMatch& m) {
         return m.trainIdx >= 0 && (config_.max_distance <= 0 || m.distance <= config_.max_distance);
     };
+    if (query.binary && config_.matcher == MatcherType::brute_force) {
+        match_binary_brute_force(config_, query, train, within_limit, out);
+        keep_one_match_per_train(out);
+        return {};
+    }
     try {
         const cv::Ptr<cv::DescriptorMatcher> matcher = factory->make(config_, query.binary);
         std::vector<std::vector<cv::DMatch>> forward;

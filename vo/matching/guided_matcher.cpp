@@ -8,6 +8,7 @@
 
 #include "common/log.hpp"
 #include "vo/matching/descriptor_matcher.hpp"
+#include "vo/matching/hamming_distance.hpp"
 
 namespace kuupvo::vo {
 
@@ -49,8 +50,8 @@ Status GuidedMatcher::match(const cv::Mat& query_descriptors, const std::vector<
     const int length = train.descriptors.cols;
     const auto distance = [&](int i, int j) -> float {
         if (train.binary)
-            return static_cast<float>(cv::hal::normHamming(query_descriptors.ptr<std::uint8_t>(i),
-                                                           train.descriptors.ptr<std::uint8_t>(j), length));
+            return static_cast<float>(hamming_distance(query_descriptors.ptr<std::uint8_t>(i),
+                                                       train.descriptors.ptr<std::uint8_t>(j), length));
         return std::sqrt(cv::hal::normL2Sqr_(query_descriptors.ptr<float>(i), train.descriptors.ptr<float>(j), length));
     };
     const double window2 = cell * cell;

@@ -1,0 +1,29 @@
+#pragma once
+// Hamming distances between binary descriptors (ORB, BRISK, AKAZE's MLDB), with the CPU's population count.
+// OpenCV's cv::hal::normHamming costs about 80 instructions per 32-byte pair in Debian's build; this costs about 15,
+// and brute-force matching computes every pair of two frames' features (1500 x 1500 on KITTI with ORB).
+#include <climits>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace kuupvo::vo {
+
+/// The Hamming distance of two descriptors of `bytes` bytes each.
+int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes);
+
+/// A descriptor's nearest and second-nearest rows of another set.
+struct TwoNearest {
+    int index = -1;                  ///< the nearest row, -1 when the other set is empty
+    int distance = INT_MAX;          ///< its distance
+    int second_distance = INT_MAX;   ///< the second-nearest row's distance, INT_MAX when there is none
+};
+
+/// For every row of `query`, its two nearest rows of `train`; with `nearest_query_of_train`, also every train row's
+/// nearest query row (its second_distance is not filled). Both are CV_8U matrices with one descriptor per row, of
+/// one length. Ties go to the lower index, as in OpenCV's brute-force matcher, so the matches are the same.
+void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<TwoNearest>& nearest_train_of_query,
+                     std::vector<TwoNearest>* nearest_query_of_train);
+
+}  // namespace kuupvo::vo
