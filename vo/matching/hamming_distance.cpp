@@ -36,7 +36,9 @@ inline void offer(TwoNearest& n, int index, int distance) {
 }
 
 /// kWords > 0: that many words per row, known when compiled (ORB's 32 bytes are 4); 0: `words` at run time.
-template <int kWords>
+/// kOfTrain: also keep each train row's nearest query row. Both are template arguments so that the inner loop is
+/// unrolled and has no test it does not need.
+template <int kWords, bool kOfTrain>
 KUUPVO_WITH_POPCNT void nearest_rows(const std::uint64_t* query, int query_rows, const std::uint64_t* train,
                                      int train_rows, int words, TwoNearest* of_query, TwoNearest* of_train) {
     const int n = kWords > 0 ? kWords : words;
@@ -46,14 +48,28 @@ KUUPVO_WITH_POPCNT void nearest_rows(const std::uint64_t* query, int query_rows,
         for (int t = 0; t < train_rows; ++t) {
             const std::uint64_t* b = train + static_cast<std::size_t>(t) * static_cast<std::size_t>(n);
             int distance = 0;
+#pragma GCC unroll 8
             for (int w = 0; w < n; ++w) distance += __builtin_popcountll(a[w] ^ b[w]);
             offer(best, t, distance);
-            if (of_train != nullptr && distance < of_train[t].distance) {
-                of_train[t].distance = distance;
-                of_train[t].index = q;
+            if constexpr (kOfTrain) {
+                if (distance < of_train[t].distance) {
+                    of_train[t].distance = distance;
+                    of_train[t].index = q;
+                }
             }
         }
         of_query[q] = best;
+    }
+}
+
+/// nearest_rows with the word count and the train side chosen at run time.
+template <int kWords>
+void nearest_rows_of(const std::uint64_t* query, int query_rows, const std::uint64_t* train, int train_rows,
+                     int words, TwoNearest* of_query, TwoNearest* of_train) {
+    if (of_train != nullptr) {
+        nearest_rows<kWords, true>(query, query_rows, train, train_rows, words, of_query, of_train);
+    } else {
+        nearest_rows<kWords, false>(query, query_rows, train, train_rows, words, of_query, nullptr);
     }
 }
 
@@ -90,11 +106,11 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
     pack_words(train, words, packed_train);
     TwoNearest* of_train = nearest_query_of_train != nullptr ? nearest_query_of_train->data() : nullptr;
     if (words == 4) {
-        nearest_rows<4>(packed_query.data(), query.rows, packed_train.data(), train.rows, words,
-                        nearest_train_of_query.data(), of_train);
+        nearest_rows_of<4>(packed_query.data(), query.rows, packed_train.data(), train.rows, words,
+                           nearest_train_of_query.data(), of_train);
     } else {
-        nearest_rows<0>(packed_query.data(), query.rows, packed_train.data(), train.rows, words,
-                        nearest_train_of_query.data(), of_train);
+        nearest_rows_of<0>(packed_query.data(), query.rows, packed_train.data(), train.rows, words,
+                           nearest_train_of_query.data(), of_train);
     }
 }
 
