@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <ceres/ceres.h>
+#include <ceres/rotation.h>
 
 #include "vo/map/bearing_cost.hpp"
 
@@ -47,6 +48,49 @@ double observation_error_px(const Pose& T_c_w, const Eigen::Vector3d& p_w, const
     return focal_px * (p_c / norm - bearing.normalized()).norm();
 }
 
+/// The centre c = -R^T t of a camera block (angle-axis w and t of T_c_w); R^T is the rotation by -w.
+template <typename T>
+void camera_centre(const T* block, T* centre) {
+    const T minus_w[3] = {-block[0], -block[1], -block[2]};
+    T rotated[3];
+    ceres::AngleAxisRotatePoint(minus_w, block + 3, rotated);
+    for (int i = 0; i < 3; ++i) centre[i] = -rotated[i];
+}
+
+/// The length of the path through the camera centres of `blocks`, in their order.
+template <typename T>
+T path_length(T const* const* blocks, int cameras) {
+    using std::sqrt;
+    T length(0.0), previous[3], centre[3];
+    for (int k = 0; k < cameras; ++k) {
+        camera_centre(blocks[k], centre);
+        if (k > 0) {
+            const T dx = centre[0] - previous[0], dy = centre[1] - previous[1], dz = centre[2] - previous[2];
+            // The floor keeps the derivative finite where two centres coincide (keyframes of an in-place turn).
+            length += sqrt(dx * dx + dy * dy + dz * dz + T(1e-24));
+        }
+        for (int i = 0; i < 3; ++i) previous[i] = centre[i];
+    }
+    return length;
+}
+
+/// vo.ba.hold_window_scale: the window's path length relative to its length before the adjustment, less one, times
+/// the stiffness (in pixels, as the bearing residuals). Bearings cannot see the scale; only the fixed pair's baseline
+/// sets it otherwise, and that baseline may be short and carries the errors of the adjustments before it. When the
+/// window slid off a keyframe, the pair's scale could then rescale every free keyframe at once (6.7 % in one step,
+/// a 2.1-unit jump, on a 300-frame pinhole square drive).
+struct WindowScaleCost {
+    double initial_length;
+    double stiffness_px;
+    int cameras;
+
+    template <typename T>
+    bool operator()(T const* const* blocks, T* residual) const {
+        residual[0] = T(stiffness_px) * (path_length(blocks, cameras) / T(initial_length) - T(1.0));
+        return true;
+    }
+};
+
 }  // namespace
 
 Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustmentConfig& config, double focal_px) {
@@ -85,10 +129,24 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
     if (report.observations == 0) return report;
     report.points = static_cast<int>(point_blocks.size());
     const int fixed = std::min(config.fixed_keyframes, static_cast<int>(keyframes.size()));
+    std::vector<double*> in_problem;
     for (int k = 0; k < static_cast<int>(keyframes.size()); ++k) {
         double* block = cameras.at(keyframes[static_cast<std::size_t>(k)].id).data();
         if (!problem.HasParameterBlock(block)) continue;
         if (k < fixed) problem.SetParameterBlockConstant(block);
+        in_problem.push_back(block);
+    }
+    // The newest keyframe is on the path too: its pose was tracked against the window's points, so it carries
+    // their scale (leaving it out did worse: 24 short drives, worst 0.23 -> 0.52 % of the path; KITTI with ORB
+    // 0.045 -> 0.154 m).
+    const int adjusted_cameras = static_cast<int>(in_problem.size());
+    const double initial_length = path_length<double>(in_problem.data(), adjusted_cameras);
+    if (config.hold_window_scale && initial_length > 1e-9) {
+        auto* cost = new ceres::DynamicAutoDiffCostFunction<WindowScaleCost, 6>(
+            new WindowScaleCost{initial_length, config.window_scale_stiffness_px, adjusted_cameras});
+        for (int k = 0; k < adjusted_cameras; ++k) cost->AddParameterBlock(6);
+        cost->SetNumResiduals(1);
+        problem.AddResidualBlock(cost, nullptr, in_problem);
     }
 
     ceres::Solver::Options options;

@@ -3,7 +3,9 @@
 // two window keyframes are refined together on the bearing error in the observed bearing's tangent plane
 // (vo/map/bearing_cost.hpp; times the focal length, so the robust
 // loss and the outlier threshold are in pixels). The oldest vo.ba.fixed_keyframes poses stay fixed: a monocular map
-// has a 7-dof gauge (pose and scale), which two fixed poses hold. Rotations are angle-axis parameter blocks without a
+// has a 7-dof gauge (pose and scale), which two fixed poses hold. With vo.ba.hold_window_scale, a prior also holds
+// the length of the path through the window's keyframes where it was before, so that the window's scale is what all
+// its keyframes carried from the adjustments before, not only the two oldest ones' baseline. Rotations are angle-axis parameter blocks without a
 // local parameterisation or manifold, so the code builds with Ceres 2.0 through 2.2 alike.
 //
 // At a keyframe, after adding its points:  auto report = adjust_local_window(map, config.ba, focal_px);
@@ -21,6 +23,8 @@ struct BundleAdjustmentConfig {
     int max_iterations = 10;      ///< Levenberg-Marquardt iterations at most, [1, 1000]
     double huber_px = 1.5;        ///< Huber loss threshold [px], (0, 100]
     double outlier_px = 4.0;      ///< observations erring by more after the adjustment are removed [px], (0, 1000]
+    bool hold_window_scale = true;  ///< hold the window's scale (its keyframes' path length) where it was
+    double window_scale_stiffness_px = 1000.0;  ///< that prior's weight: px of residual per 100 % of length, (0, 1e9]
 };
 
 template <class V>
@@ -31,6 +35,8 @@ void describe(V& v, BundleAdjustmentConfig& c) {
     v.field("max_iterations", c.max_iterations, config::Range<int>{1, 1000});
     v.field("huber_px", c.huber_px, config::Range<double>{1e-3, 100.0});
     v.field("outlier_px", c.outlier_px, config::Range<double>{1e-3, 1000.0});
+    v.field("hold_window_scale", c.hold_window_scale);
+    v.field("window_scale_stiffness_px", c.window_scale_stiffness_px, config::Range<double>{1e-3, 1e9});
     v.check(c.fixed_keyframes < c.window_keyframes, "fixed_keyframes", "must be smaller than window_keyframes");
 }
 

@@ -139,6 +139,7 @@ void TwoViewInitializer::refine(const std::vector<Eigen::Vector3d>& bearings_ref
     BundleAdjustmentConfig ba;
     ba.window_keyframes = 2;
     ba.fixed_keyframes = 1;
+    ba.hold_window_scale = false;  // the scale is free here: it is set back to a unit baseline below
     ba.max_iterations = 20;
     ba.outlier_px = config_.triangulation.max_error_px;
     const auto report = adjust_local_window(map_, ba, focal_px_);

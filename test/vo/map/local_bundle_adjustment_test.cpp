@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "test/support/synthetic_views.hpp"
 #include "vo/map/local_bundle_adjustment.hpp"
@@ -76,7 +77,10 @@ TEST_CASE("local BA: perturbed poses and points are pulled back to the truth; th
     vo::Map map(7);
     const Scene s = build(views, map, 0);
     const double pose_before = pose_error(map, s), points_before = point_error(map, s);
-    const auto report = vo::adjust_local_window(map, vo::BundleAdjustmentConfig{}, views.focal_px());
+    // The perturbation changes the window's path length, which hold_window_scale would keep (the next case).
+    vo::BundleAdjustmentConfig config;
+    config.hold_window_scale = false;
+    const auto report = vo::adjust_local_window(map, config, views.focal_px());
     REQUIRE(report.ok());
     CHECK(report->keyframes == 5);
     CHECK(report->points > 200);
@@ -90,6 +94,41 @@ TEST_CASE("local BA: perturbed poses and points are pulled back to the truth; th
     }
     const Pose& last = map.keyframe(s.ids[4])->T_w_c;
     CHECK(rotation_error_deg(last.rotation_matrix(), s.T_w_c[4].rotation_matrix()) < 0.05);
+}
+
+/// The length of the path through the scene's keyframes in the map.
+double window_path_length(const vo::Map& map, const Scene& s) {
+    double length = 0;
+    for (std::size_t k = 1; k < s.ids.size(); ++k)
+        length += (map.keyframe(s.ids[k])->T_w_c.translation() - map.keyframe(s.ids[k - 1])->T_w_c.translation()).norm();
+    return length;
+}
+
+TEST_CASE("local BA: hold_window_scale keeps the window's scale when the fixed pair's baseline is off") {
+    // The free poses agree with each other and with the points; the second fixed pose is 20 % too near the first,
+    // so the fixed pair alone sets a scale the rest of the window does not have.
+    for (const bool hold : {false, true}) {
+        CAPTURE(hold);
+        SyntheticViews views(43);
+        vo::Map map(7);
+        const Scene s = build(views, map, 0);
+        for (std::size_t k = 2; k < 5; ++k) map.keyframe(s.ids[k])->T_w_c = s.T_w_c[k];
+        map.keyframe(s.ids[1])->T_w_c =
+            Pose(s.T_w_c[1].rotation(), s.T_w_c[0].translation() + 0.8 * (s.T_w_c[1].translation() -
+                                                                          s.T_w_c[0].translation()));
+        const double before = window_path_length(map, s);
+        vo::BundleAdjustmentConfig config;
+        config.hold_window_scale = hold;
+        const auto report = vo::adjust_local_window(map, config, views.focal_px());
+        REQUIRE(report.ok());
+        const double change = window_path_length(map, s) / before - 1;
+        MESSAGE("window path length changed by " << 100 * change << " %");
+        if (hold) {
+            CHECK(std::abs(change) < 0.01);
+        } else {
+            CHECK(std::abs(change) > 0.05);
+        }
+    }
 }
 
 TEST_CASE("local BA: gross outlier observations are removed from the map") {
