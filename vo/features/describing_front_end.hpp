@@ -1,6 +1,7 @@
 #pragma once
-// The shape every describing front-end shares: an OpenCV detector-descriptor whose keypoints are bucketed over the
-// image grid. The variants (orb_front_end.cpp, ...) only build their cv::Feature2D and say when to describe.
+// The shape most describing front-ends share: an OpenCV detector-descriptor whose keypoints are bucketed over the
+// image grid. The variants (brisk_front_end.cpp, ...) only build their cv::Feature2D and say when to describe.
+// ORB finds its own corners (orb_front_end.cpp).
 #include <string>
 #include <utility>
 #include <vector>

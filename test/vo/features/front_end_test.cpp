@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <tuple>
 
 #include <kuupvo/build_features.hpp>
 #include <opencv2/imgproc.hpp>
@@ -98,12 +99,55 @@ TEST_CASE("features: the grid spreads ORB features that would otherwise crowd" *
     CHECK(*std::max_element(b.begin(), b.end()) > 2 * *std::max_element(a.begin(), a.end()));
 }
 
+TEST_CASE("features: ORB's own corners are cv::ORB's, bucketed, with the same orientations and descriptors" *
+          doctest::skip(!kuupvo::test::has_kitti())) {
+    const FeaturesConfig config = config_for(FrontEndType::orb);
+    const kuupvo::vo::OrbConfig& c = config.orb;
+    for (int frame : {0, 25}) {
+        CAPTURE(frame);
+        const cv::Mat image = kuupvo::test::kitti_frame(frame);
+        const Features& ours = kuupvo::test::kitti_features(FrontEndType::orb, frame);
+        // cv::ORB detecting the candidates itself, then the same grid and description.
+        auto orb = cv::ORB::create(kuupvo::vo::detector_budget(config.grid, config.max_features),
+                                   static_cast<float>(c.scale_factor), c.n_levels, c.edge_threshold, 0, 2,
+                                   cv::ORB::HARRIS_SCORE, c.edge_threshold, c.fast_threshold);
+        std::vector<cv::KeyPoint> theirs;
+        orb->detect(image, theirs);
+        kuupvo::vo::bucket_keypoints(theirs, image.size(), config.grid, config.max_features);
+        cv::Mat their_descriptors;
+        orb->compute(image, theirs, their_descriptors);
+        REQUIRE(ours.keypoints.size() == theirs.size());
+        CHECK(ours.keypoints.size() > 1000);
+        // The same set; the order may differ among corners of equal strength.
+        std::map<std::tuple<int, float, float>, int> index_of_theirs;
+        for (int i = 0; i < static_cast<int>(theirs.size()); ++i) {
+            const auto& k = theirs[static_cast<std::size_t>(i)];
+            index_of_theirs[{k.octave, k.pt.x, k.pt.y}] = i;
+        }
+        int same = 0, same_descriptor = 0;
+        float worst_angle = 0;
+        for (int i = 0; i < static_cast<int>(ours.keypoints.size()); ++i) {
+            const auto& k = ours.keypoints[static_cast<std::size_t>(i)];
+            const auto found = index_of_theirs.find({k.octave, k.pt.x, k.pt.y});
+            if (found == index_of_theirs.end()) continue;
+            ++same;
+            worst_angle = std::max(worst_angle, std::abs(k.angle - theirs[static_cast<std::size_t>(found->second)].angle));
+            same_descriptor += cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second),
+                                        cv::NORM_HAMMING) == 0;
+        }
+        CHECK(same == static_cast<int>(theirs.size()));
+        CHECK(same_descriptor == same);
+        CHECK(worst_angle == 0.f);
+    }
+}
+
 TEST_CASE("features: no feature is found where the mask is zero" * doctest::skip(!kuupvo::test::has_kitti())) {
     const cv::Mat image = kuupvo::test::kitti_frame(0);
     cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(255));
     mask.colRange(0, image.cols / 2).setTo(0);
-    // One front-end of each way to detect: describe after bucketing (orb), in one pass (akaze), corners (klt).
-    for (FrontEndType type : {FrontEndType::orb, FrontEndType::akaze, FrontEndType::klt}) {
+    // One front-end of each way to detect: its own corners (orb), describe after bucketing (brisk), in one pass
+    // (akaze), corners (klt).
+    for (FrontEndType type : {FrontEndType::orb, FrontEndType::brisk, FrontEndType::akaze, FrontEndType::klt}) {
         auto front_end = kuupvo::vo::create_front_end(config_for(type));
         REQUIRE(front_end.ok());
         CAPTURE(std::string((*front_end)->name()));
