@@ -160,9 +160,9 @@ private:
                 k.pt += cv::Point2f(static_cast<float>(searched.x), static_cast<float>(searched.y));
                 if (!inner.contains(cv::Point(static_cast<int>(k.pt.x), static_cast<int>(k.pt.y)))) continue;
                 const cv::Point2f at_level_0 = k.pt * scale;
-                if (!mask.empty() && mask.at<std::uint8_t>(std::min(image.rows - 1, static_cast<int>(at_level_0.y)),
-                                                           std::min(image.cols - 1, static_cast<int>(at_level_0.x))) == 0)
-                    continue;
+                const int row = std::min(image.rows - 1, static_cast<int>(at_level_0.y));
+                const int col = std::min(image.cols - 1, static_cast<int>(at_level_0.x));
+                if (!mask.empty() && mask.at<std::uint8_t>(row, col) == 0) continue;
                 candidates_.push_back(k);
             }
             auto begin = candidates_.begin() + first;

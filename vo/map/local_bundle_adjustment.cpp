@@ -140,8 +140,9 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
     // their scale (leaving it out did worse: 24 short drives, worst 0.23 -> 0.52 % of the path; KITTI with ORB
     // 0.045 -> 0.154 m).
     const int adjusted_cameras = static_cast<int>(in_problem.size());
-    const double initial_length = path_length<double>(in_problem.data(), adjusted_cameras);
-    if (config.hold_window_scale && initial_length > 1e-9) {
+    const double initial_length =
+        config.hold_window_scale ? path_length<double>(in_problem.data(), adjusted_cameras) : 0.0;
+    if (initial_length > 1e-9) {
         auto* cost = new ceres::DynamicAutoDiffCostFunction<WindowScaleCost, 6>(
             new WindowScaleCost{initial_length, config.window_scale_stiffness_px, adjusted_cameras});
         for (int k = 0; k < adjusted_cameras; ++k) cost->AddParameterBlock(6);

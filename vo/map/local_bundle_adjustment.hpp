@@ -5,8 +5,9 @@
 // loss and the outlier threshold are in pixels). The oldest vo.ba.fixed_keyframes poses stay fixed: a monocular map
 // has a 7-dof gauge (pose and scale), which two fixed poses hold. With vo.ba.hold_window_scale, a prior also holds
 // the length of the path through the window's keyframes where it was before, so that the window's scale is what all
-// its keyframes carried from the adjustments before, not only the two oldest ones' baseline. Rotations are angle-axis parameter blocks without a
-// local parameterisation or manifold, so the code builds with Ceres 2.0 through 2.2 alike.
+// its keyframes carried from the adjustments before, not only the two oldest ones' baseline. Rotations are
+// angle-axis parameter blocks without a local parameterisation or manifold, so the code builds with Ceres 2.0
+// through 2.2 alike.
 //
 // At a keyframe, after adding its points:  auto report = adjust_local_window(map, config.ba, focal_px);
 // Observations that still err by more than vo.ba.outlier_px afterwards are removed from the map.

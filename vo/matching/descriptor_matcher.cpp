@@ -106,17 +106,18 @@ Status DescriptorMatcher::match(const Features& query, const Features& train, st
     out.clear();
     if (auto ok = check_matchable(query, train); !ok) return ok;
     if (query.keypoints.empty() || train.keypoints.empty()) return {};
-    const MatcherFactory* factory = nullptr;
-    for (const auto& entry : kMatcherFactories)
-        if (entry.type == config_.matcher) factory = &entry;
     const auto within_limit = [this](const cv::DMatch& m) {
         return m.trainIdx >= 0 && (config_.max_distance <= 0 || m.distance <= config_.max_distance);
     };
+    // Binary brute force is kuupvo's own; the table's OpenCV matchers do the rest.
     if (query.binary && config_.matcher == MatcherType::brute_force) {
         match_binary_brute_force(config_, query, train, within_limit, out);
         keep_one_match_per_train(out);
         return {};
     }
+    const MatcherFactory* factory = nullptr;
+    for (const auto& entry : kMatcherFactories)
+        if (entry.type == config_.matcher) factory = &entry;
     try {
         const cv::Ptr<cv::DescriptorMatcher> matcher = factory->make(config_, query.binary);
         std::vector<std::vector<cv::DMatch>> forward;

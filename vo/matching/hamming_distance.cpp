@@ -73,7 +73,9 @@ void nearest_rows_of(const std::uint64_t* query, int query_rows, const std::uint
     }
 }
 
-KUUPVO_WITH_POPCNT int popcount_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
+}  // namespace
+
+KUUPVO_WITH_POPCNT int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
     int distance = 0;
     int i = 0;
     for (; i + 8 <= bytes; i += 8) {
@@ -84,12 +86,6 @@ KUUPVO_WITH_POPCNT int popcount_distance(const std::uint8_t* a, const std::uint8
     }
     for (; i < bytes; ++i) distance += __builtin_popcount(static_cast<unsigned>(a[i] ^ b[i]));
     return distance;
-}
-
-}  // namespace
-
-int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
-    return popcount_distance(a, b, bytes);
 }
 
 void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<TwoNearest>& nearest_train_of_query,

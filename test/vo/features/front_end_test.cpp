@@ -131,7 +131,8 @@ TEST_CASE("features: ORB's own corners are cv::ORB's, bucketed, with the same or
             const auto found = index_of_theirs.find({k.octave, k.pt.x, k.pt.y});
             if (found == index_of_theirs.end()) continue;
             ++same;
-            worst_angle = std::max(worst_angle, std::abs(k.angle - theirs[static_cast<std::size_t>(found->second)].angle));
+            const cv::KeyPoint& their = theirs[static_cast<std::size_t>(found->second)];
+            worst_angle = std::max(worst_angle, std::abs(k.angle - their.angle));
             same_descriptor += cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second),
                                         cv::NORM_HAMMING) == 0;
         }

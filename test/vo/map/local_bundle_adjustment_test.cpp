@@ -99,8 +99,11 @@ TEST_CASE("local BA: perturbed poses and points are pulled back to the truth; th
 /// The length of the path through the scene's keyframes in the map.
 double window_path_length(const vo::Map& map, const Scene& s) {
     double length = 0;
-    for (std::size_t k = 1; k < s.ids.size(); ++k)
-        length += (map.keyframe(s.ids[k])->T_w_c.translation() - map.keyframe(s.ids[k - 1])->T_w_c.translation()).norm();
+    for (std::size_t k = 1; k < s.ids.size(); ++k) {
+        const Pose& a = map.keyframe(s.ids[k - 1])->T_w_c;
+        const Pose& b = map.keyframe(s.ids[k])->T_w_c;
+        length += (b.translation() - a.translation()).norm();
+    }
     return length;
 }
 
