@@ -150,10 +150,19 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
             const double angle = r.norm();
             const Eigen::Matrix3d R = angle < 1e-12 ? Eigen::Matrix3d::Identity()
                                                     : Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
-            // RANSAC's pose already fits its inliers at the threshold. Both starts are refined when there are two
-            // (RANSAC's minimal samples of near-planar ground can mislead it); the prediction stays only with
-            // kPriorMargin times the inliers.
+            // RANSAC's pose fits its inliers at the threshold, as a rule; but the pose solvePnPRansac returned at a
+            // fast turn's first frame on the 160 degree fisheye fitted 5 of its 118 inliers (their median error was
+            // 10 px), and the selection there lost the pose. Where fewer than half of them fit, it is refined on them
+            // first. Both starts are refined when there are two (RANSAC's minimal samples of near-planar ground can
+            // mislead it); the prediction stays only with kPriorMargin times the inliers.
             Pose T_c_w(R, t);
+            const int fitting = classify(points_w, bearings, T_c_w, 1.0, candidate_);
+            if (2 * fitting < static_cast<int>(ransac_inliers_.size())) {
+                fit_mask_.assign(n, 0);
+                for (const int k : ransac_inliers_)
+                    fit_mask_[static_cast<std::size_t>(fit_index_[static_cast<std::size_t>(k)])] = 1;
+                refine(points_w, bearings, fit_mask_, T_c_w);
+            }
             const int inliers = refine_from(points_w, bearings, 1.0, T_c_w, candidate_);
             if (!prior || out.inliers <= kPriorMargin * inliers) {
                 std::swap(out.inlier_mask, candidate_.inlier_mask);
