@@ -13,6 +13,18 @@ double median_in_place(std::vector<double>& values) {
     return *mid;
 }
 
+double inverse_depth_along(const Pose& T_a_b, const Eigen::Vector3d& bearing_a, const Eigen::Vector3d& bearing_b) {
+    // rho * X_a = R_a_b * bearing_b + rho * t_a_b must lie along bearing_a: the least-squares rho makes the part
+    // of it across bearing_a as small as it can be.
+    const Eigen::Vector3d a = bearing_a.normalized();
+    const Eigen::Vector3d t = T_a_b.translation();
+    const Eigen::Vector3d t_across = t - a * a.dot(t);
+    const double baseline2 = t_across.squaredNorm();
+    if (!(baseline2 > 1e-12 * t.squaredNorm()) || baseline2 == 0) return 0.0;
+    const double inverse_depth = -(T_a_b.rotation() * bearing_b.normalized()).dot(t_across) / baseline2;
+    return std::max(0.0, inverse_depth);
+}
+
 TriangulatedPoint triangulate(const Pose& T_w_a, const Pose& T_w_b, const Eigen::Vector3d& bearing_a,
                               const Eigen::Vector3d& bearing_b, const TriangulationConfig& config, double focal_px) {
     TriangulatedPoint out;

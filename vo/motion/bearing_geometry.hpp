@@ -53,6 +53,13 @@ struct TriangulatedPoint {
 TriangulatedPoint triangulate(const Pose& T_w_a, const Pose& T_w_b, const Eigen::Vector3d& bearing_a,
                               const Eigen::Vector3d& bearing_b, const TriangulationConfig& config, double focal_px);
 
+/// Inverse depth along `bearing_b` (in camera b's frame, in the poses' units) of a point seen as `bearing_a` from
+/// camera a, with T_a_b mapping camera b's coordinates into a's: the least-squares solution of the ray through
+/// `bearing_a` meeting the point, never negative. 0 (a point at infinity) where the baseline seen from `bearing_a`
+/// is nil, as in a pure rotation. The point in b is then bearing_b / inverse_depth, and in a third camera c it lies
+/// along R_c_b * bearing_b + inverse_depth * t_c_b, which holds at infinity too.
+double inverse_depth_along(const Pose& T_a_b, const Eigen::Vector3d& bearing_a, const Eigen::Vector3d& bearing_b);
+
 /// Rotation that best maps the `from` bearings onto the `to` bearings (Kabsch, least squares); `use` selects the
 /// pairs (all when empty). Needs two non-parallel pairs.
 Eigen::Matrix3d fit_rotation(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,

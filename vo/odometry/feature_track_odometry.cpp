@@ -71,6 +71,7 @@ private:
         since = now;
         return ms;
     }
+    /// One predicted pixel per track (NaN where none) for the frame in work.
     void predict_pixels(const Pose& predicted_T_w_c);
     void start_initialisation();
     void try_initialise();
@@ -111,6 +112,10 @@ private:
     std::uint64_t init_reference_sequence_ = 0;
     std::uint64_t sequence_ = 0;        // of the frame in work
     Pose T_w_c_;                        // of the frame in work, once estimated
+    // For the prediction from the tracks' last flows: whether the last frame, and the one before it, had a pose,
+    // and the pose of the one before as the motion model held it when the last frame began.
+    bool last_posed_ = false, before_last_posed_ = false;
+    Pose before_last_T_w_c_;
     MotionHistory motion_;
     std::vector<cv::Point2f> predicted_;
     std::vector<Eigen::Vector3d> bearings_a_, bearings_b_, pnp_points_;
@@ -135,17 +140,34 @@ void TrackingVisualOdometry::accept_pose(const Pose& T_w_c) {
 }
 
 void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
-    // A track with a map point is predicted at the point's projection through the predicted pose; one without
-    // has no prediction (feature tracks then search where it was, or flow it on as it moved the frame before).
+    // A track with a map point is predicted at the point's projection through the predicted pose. One without,
+    // when the last two frames were posed, at its inverse depth from its last flow, moved by the predicted step:
+    // forward motion makes near points speed up across the image, which the flow alone misses. Otherwise it has
+    // no prediction (feature tracks then flow it on as it moved the frame before).
+    // The last flows were measured between the two frames before this one. Their poses are the motion model's
+    // after any bundle adjustment, read here, once the adjustment has run: the same whoever ran it.
+    const Pose& last_T_w_c = motion_.last_good_T_w_c();
+    const bool flow_depth = map_ready_ && last_posed_ && before_last_posed_;
+    const Pose T_prev_last = before_last_T_w_c_.inverse() * last_T_w_c;
+    before_last_T_w_c_ = last_T_w_c;
+    before_last_posed_ = last_posed_;
     const Pose T_c_w = predicted_T_w_c.inverse();
+    const Pose T_next_last = T_c_w * last_T_w_c;
     const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     predicted_.clear();
     for (const Track& t : tracks_.tracks()) {
         predicted_.push_back(none);
-        const MapPoint* point = map_ready_ ? map_.point(t.point) : nullptr;
-        if (point == nullptr) continue;
-        if (const auto pixel = camera_.project(T_c_w * point->p_w))
-            predicted_.back() = cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y()));
+        std::optional<Eigen::Vector2d> pixel;
+        if (const MapPoint* point = map_ready_ ? map_.point(t.point) : nullptr) {
+            pixel = camera_.project(T_c_w * point->p_w);
+        } else if (flow_depth && t.age > 0) {
+            if (const auto before = camera_.unproject(Eigen::Vector2d(t.pixel.x - t.flow.x, t.pixel.y - t.flow.y))) {
+                const double inverse_depth = inverse_depth_along(T_prev_last, *before, t.bearing);
+                pixel = camera_.project(T_next_last.rotation_matrix() * t.bearing +
+                                        inverse_depth * T_next_last.translation());
+            }
+        }
+        if (pixel) predicted_.back() = cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y()));
     }
 }
 
@@ -472,6 +494,7 @@ const Odometry& TrackingVisualOdometry::process(const Frame& frame) {
         try_initialise();
     }
     complete_frame_result(odometry_, resets_, map_, config_.motion.pnp.min_inliers);
+    last_posed_ = odometry_.has_pose;
     odometry_.times.motion_ms = refine_ms + elapsed_ms(mark);
     odometry_.times.total_ms = elapsed_ms(mark = start);
     return odometry_;

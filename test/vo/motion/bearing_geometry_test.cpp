@@ -45,6 +45,38 @@ TEST_CASE("triangulation: each check rejects what it is for") {
     }
 }
 
+TEST_CASE("inverse_depth_along: a point's inverse depth from two views, and where a third sees it") {
+    // Camera b is a's pose moved forward and turned; T_a_b maps b's coordinates into a's.
+    const Pose T_w_a;
+    const Pose T_w_b(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.1, 0, 1));
+    const Pose T_a_b = T_w_a.inverse() * T_w_b;
+    const Eigen::Vector3d p_w(2.0, -0.5, 8.0);
+    const Eigen::Vector3d p_b = T_w_b.inverse() * p_w;
+    const double rho = vo::inverse_depth_along(T_a_b, bearing_of(T_w_a, p_w), bearing_of(T_w_b, p_w));
+    CHECK(rho == doctest::Approx(1.0 / p_b.norm()).epsilon(1e-9));
+
+    // A third camera further on: R_c_b * bearing_b + rho * t_c_b points at the point.
+    const Pose T_w_c(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.2, 0, 2));
+    const Pose T_c_b = T_w_c.inverse() * T_w_b;
+    const Eigen::Vector3d seen = T_c_b.rotation_matrix() * bearing_of(T_w_b, p_w) + rho * T_c_b.translation();
+    CHECK(vo::angle_between(seen, T_w_c.inverse() * p_w) < 1e-9);
+
+    SUBCASE("a pure rotation gives no depth: 0, a point at infinity") {
+        const Pose turned(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero());
+        CHECK(vo::inverse_depth_along(turned, bearing_of(T_w_a, p_w), bearing_of(turned, p_w)) == 0.0);
+    }
+    SUBCASE("a point on the line of motion: its depth is not seen, 0") {
+        const Eigen::Vector3d ahead(0.5, 0, 5.0);
+        const Pose moved(Eigen::Matrix3d::Identity(), ahead.normalized());
+        CHECK(vo::inverse_depth_along(moved, bearing_of(T_w_a, ahead), bearing_of(moved, ahead)) == 0.0);
+    }
+    SUBCASE("rays that would meet behind the cameras: never negative") {
+        const Pose sideways(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 0, 0));
+        const Eigen::Vector3d left = Eigen::Vector3d(-0.1, 0, 1).normalized(), right = Eigen::Vector3d(0.1, 0, 1).normalized();
+        CHECK(vo::inverse_depth_along(sideways, left, right) == 0.0);
+    }
+}
+
 TEST_CASE("fit_rotation: recovers a rotation from two pairs and honours the selection") {
     const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     const std::vector<Eigen::Vector3d> from{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
