@@ -20,7 +20,7 @@ double inverse_depth_along(const Pose& T_a_b, const Eigen::Vector3d& bearing_a, 
     const Eigen::Vector3d t = T_a_b.translation();
     const Eigen::Vector3d t_across = t - a * a.dot(t);
     const double baseline2 = t_across.squaredNorm();
-    if (!(baseline2 > 1e-12 * t.squaredNorm()) || baseline2 == 0) return 0.0;
+    if (!(baseline2 > 1e-12 * t.squaredNorm())) return 0.0;
     const double inverse_depth = -(T_a_b.rotation() * bearing_b.normalized()).dot(t_across) / baseline2;
     return std::max(0.0, inverse_depth);
 }

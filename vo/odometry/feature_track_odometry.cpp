@@ -153,6 +153,7 @@ void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
     before_last_posed_ = last_posed_;
     const Pose T_c_w = predicted_T_w_c.inverse();
     const Pose T_next_last = T_c_w * last_T_w_c;
+    const Eigen::Matrix3d R_next_last = T_next_last.rotation_matrix();
     const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     predicted_.clear();
     for (const Track& t : tracks_.tracks()) {
@@ -163,8 +164,7 @@ void TrackingVisualOdometry::predict_pixels(const Pose& predicted_T_w_c) {
         } else if (flow_depth && t.age > 0) {
             if (const auto before = camera_.unproject(Eigen::Vector2d(t.pixel.x - t.flow.x, t.pixel.y - t.flow.y))) {
                 const double inverse_depth = inverse_depth_along(T_prev_last, *before, t.bearing);
-                pixel = camera_.project(T_next_last.rotation_matrix() * t.bearing +
-                                        inverse_depth * T_next_last.translation());
+                pixel = camera_.project(R_next_last * t.bearing + inverse_depth * T_next_last.translation());
             }
         }
         if (pixel) predicted_.back() = cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y()));

@@ -62,7 +62,8 @@ TEST_CASE("inverse_depth_along: a point's inverse depth from two views, and wher
     CHECK(vo::angle_between(seen, T_w_c.inverse() * p_w) < 1e-9);
 
     SUBCASE("a pure rotation gives no depth: 0, a point at infinity") {
-        const Pose turned(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero());
+        const Pose turned(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                          Eigen::Vector3d::Zero());
         CHECK(vo::inverse_depth_along(turned, bearing_of(T_w_a, p_w), bearing_of(turned, p_w)) == 0.0);
     }
     SUBCASE("a point on the line of motion: its depth is not seen, 0") {
@@ -72,7 +73,8 @@ TEST_CASE("inverse_depth_along: a point's inverse depth from two views, and wher
     }
     SUBCASE("rays that would meet behind the cameras: never negative") {
         const Pose sideways(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 0, 0));
-        const Eigen::Vector3d left = Eigen::Vector3d(-0.1, 0, 1).normalized(), right = Eigen::Vector3d(0.1, 0, 1).normalized();
+        const Eigen::Vector3d left = Eigen::Vector3d(-0.1, 0, 1).normalized();
+        const Eigen::Vector3d right = Eigen::Vector3d(0.1, 0, 1).normalized();
         CHECK(vo::inverse_depth_along(sideways, left, right) == 0.0);
     }
 }
