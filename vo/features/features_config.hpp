@@ -42,7 +42,9 @@ void describe(V& v, GridConfig& c) {
 struct OrbConfig {
     double scale_factor = 1.2;  ///< pyramid scale between levels, 1.01..4
     int n_levels = 8;           ///< pyramid levels, 1..16
-    int edge_threshold = 31;    ///< border without features [px], also the descriptor patch size, 2..200
+    /// Border without features [px], also the descriptor patch size, 8..200: the orientation's disc is read in
+    /// chunks of eight columns, none of them wider than the disc.
+    int edge_threshold = 31;
     int fast_threshold = 20;    ///< FAST intensity threshold [grey levels], 1..255
 };
 
@@ -50,7 +52,7 @@ template <class V>
 void describe(V& v, OrbConfig& c) {
     v.field("scale_factor", c.scale_factor, config::Range<double>{1.01, 4.0});
     v.field("n_levels", c.n_levels, config::Range<int>{1, 16});
-    v.field("edge_threshold", c.edge_threshold, config::Range<int>{2, 200});
+    v.field("edge_threshold", c.edge_threshold, config::Range<int>{8, 200});
     v.field("fast_threshold", c.fast_threshold, config::Range<int>{1, 255});
 }
 

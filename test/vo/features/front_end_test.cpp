@@ -99,46 +99,55 @@ TEST_CASE("features: the grid spreads ORB features that would otherwise crowd" *
     CHECK(*std::max_element(b.begin(), b.end()) > 2 * *std::max_element(a.begin(), a.end()));
 }
 
+// Also at a 19 px patch: the orientation's disc is then 19 columns wide, and its last chunk of eight overlaps the one
+// before (at 31 px it covers columns 0..15 of -15..15 and ends at the disc's edge).
 TEST_CASE("features: ORB's own corners are cv::ORB's, bucketed, with the same orientations and descriptors" *
           doctest::skip(!kuupvo::test::has_kitti())) {
-    const FeaturesConfig config = config_for(FrontEndType::orb);
-    const kuupvo::vo::OrbConfig& c = config.orb;
-    for (int frame : {0, 25}) {
-        CAPTURE(frame);
-        const cv::Mat image = kuupvo::test::kitti_frame(frame);
-        const Features& ours = kuupvo::test::kitti_features(FrontEndType::orb, frame);
-        // cv::ORB detecting the candidates itself, then the same grid and description.
-        auto orb = cv::ORB::create(kuupvo::vo::detector_budget(config.grid, config.max_features),
-                                   static_cast<float>(c.scale_factor), c.n_levels, c.edge_threshold, 0, 2,
-                                   cv::ORB::HARRIS_SCORE, c.edge_threshold, c.fast_threshold);
-        std::vector<cv::KeyPoint> theirs;
-        orb->detect(image, theirs);
-        kuupvo::vo::bucket_keypoints(theirs, image.size(), config.grid, config.max_features);
-        cv::Mat their_descriptors;
-        orb->compute(image, theirs, their_descriptors);
-        REQUIRE(ours.keypoints.size() == theirs.size());
-        CHECK(ours.keypoints.size() > 1000);
-        // The same set; the order may differ among corners of equal strength.
-        std::map<std::tuple<int, float, float>, int> index_of_theirs;
-        for (int i = 0; i < static_cast<int>(theirs.size()); ++i) {
-            const auto& k = theirs[static_cast<std::size_t>(i)];
-            index_of_theirs[{k.octave, k.pt.x, k.pt.y}] = i;
+    for (int patch : {31, 19}) {
+        CAPTURE(patch);
+        FeaturesConfig config = config_for(FrontEndType::orb);
+        config.orb.edge_threshold = patch;
+        const kuupvo::vo::OrbConfig& c = config.orb;
+        auto front_end = kuupvo::vo::create_front_end(config);
+        REQUIRE_MESSAGE(front_end.ok(), front_end.message());
+        for (int frame : {0, 25}) {
+            CAPTURE(frame);
+            const cv::Mat image = kuupvo::test::kitti_frame(frame);
+            Features ours;
+            REQUIRE((*front_end)->detect(image, cv::Mat(), ours).ok());
+            // cv::ORB detecting the candidates itself, then the same grid and description.
+            auto orb = cv::ORB::create(kuupvo::vo::detector_budget(config.grid, config.max_features),
+                                       static_cast<float>(c.scale_factor), c.n_levels, c.edge_threshold, 0, 2,
+                                       cv::ORB::HARRIS_SCORE, c.edge_threshold, c.fast_threshold);
+            std::vector<cv::KeyPoint> theirs;
+            orb->detect(image, theirs);
+            kuupvo::vo::bucket_keypoints(theirs, image.size(), config.grid, config.max_features);
+            cv::Mat their_descriptors;
+            orb->compute(image, theirs, their_descriptors);
+            REQUIRE(ours.keypoints.size() == theirs.size());
+            CHECK(ours.keypoints.size() > 1000);
+            // The same set; the order may differ among corners of equal strength.
+            std::map<std::tuple<int, float, float>, int> index_of_theirs;
+            for (int i = 0; i < static_cast<int>(theirs.size()); ++i) {
+                const auto& k = theirs[static_cast<std::size_t>(i)];
+                index_of_theirs[{k.octave, k.pt.x, k.pt.y}] = i;
+            }
+            int same = 0, same_descriptor = 0;
+            float worst_angle = 0;
+            for (int i = 0; i < static_cast<int>(ours.keypoints.size()); ++i) {
+                const auto& k = ours.keypoints[static_cast<std::size_t>(i)];
+                const auto found = index_of_theirs.find({k.octave, k.pt.x, k.pt.y});
+                if (found == index_of_theirs.end()) continue;
+                ++same;
+                const cv::KeyPoint& their = theirs[static_cast<std::size_t>(found->second)];
+                worst_angle = std::max(worst_angle, std::abs(k.angle - their.angle));
+                same_descriptor += cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second),
+                                            cv::NORM_HAMMING) == 0;
+            }
+            CHECK(same == static_cast<int>(theirs.size()));
+            CHECK(same_descriptor == same);
+            CHECK(worst_angle == 0.f);
         }
-        int same = 0, same_descriptor = 0;
-        float worst_angle = 0;
-        for (int i = 0; i < static_cast<int>(ours.keypoints.size()); ++i) {
-            const auto& k = ours.keypoints[static_cast<std::size_t>(i)];
-            const auto found = index_of_theirs.find({k.octave, k.pt.x, k.pt.y});
-            if (found == index_of_theirs.end()) continue;
-            ++same;
-            const cv::KeyPoint& their = theirs[static_cast<std::size_t>(found->second)];
-            worst_angle = std::max(worst_angle, std::abs(k.angle - their.angle));
-            same_descriptor += cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second),
-                                        cv::NORM_HAMMING) == 0;
-        }
-        CHECK(same == static_cast<int>(theirs.size()));
-        CHECK(same_descriptor == same);
-        CHECK(worst_angle == 0.f);
     }
 }
 
