@@ -11,7 +11,7 @@ if [ "${1:-}" = "--system-test" ]; then
     set -- --if-missing
 else
 PACKAGES="g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
-liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev libceres-dev \
+liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev \
 python3 python3-matplotlib python3-numpy iproute2"
 # libopencv-contrib-dev: the ArUco headers (ChArUco boards) of OpenCV 4.5 and 4.6.
 fi

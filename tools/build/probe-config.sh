@@ -13,7 +13,6 @@ for tool in lcm-gen javac jar; do
     command -v "$tool" >/dev/null || { echo "probe: '$tool' not found (run: make deps)" >&2; exit 1; }
 done
 pkg-config --exists lcm-java || { echo "probe: lcm-java not found (run: make deps)" >&2; exit 1; }
-[ -f /usr/include/ceres/ceres.h ] || { echo "probe: ceres/ceres.h not found (run: make deps)" >&2; exit 1; }
 
 pkgs="$required"
 have_libcamera=0
@@ -26,7 +25,7 @@ cflags=$(pkg-config --cflags $pkgs | sed 's/-I/-isystem /g')
 opencv_libs="$(pkg-config --libs-only-L opencv4) -lopencv_aruco -lopencv_objdetect -lopencv_calib3d -lopencv_features2d -lopencv_flann \
 -lopencv_video -lopencv_videoio -lopencv_imgcodecs -lopencv_imgproc -lopencv_core"
 other_pkgs=$(echo "$pkgs" | sed 's/opencv4//')
-libs="$opencv_libs $(pkg-config --libs $other_pkgs) -lceres -lglog"
+libs="$opencv_libs $(pkg-config --libs $other_pkgs)"
 
 opencv_inc=$(pkg-config --variable=includedir opencv4)/opencv4
 [ -d "$opencv_inc" ] || opencv_inc=$(pkg-config --variable=includedir opencv4)

@@ -1,13 +1,15 @@
 #pragma once
-// Local bundle adjustment over the map's sliding window (Ceres): the keyframe poses and the points seen by at least
-// two window keyframes are refined together on the bearing error in the observed bearing's tangent plane
-// (vo/map/bearing_cost.hpp; times the focal length, so the robust
-// loss and the outlier threshold are in pixels). The oldest vo.ba.fixed_keyframes poses stay fixed: a monocular map
-// has a 7-dof gauge (pose and scale), which two fixed poses hold. With vo.ba.hold_window_scale, a prior also holds
-// the length of the path through the window's keyframes where it was before, so that the window's scale is what all
-// its keyframes carried from the adjustments before, not only the two oldest ones' baseline. Rotations are
-// angle-axis parameter blocks without a local parameterisation or manifold, so the code builds with Ceres 2.0
-// through 2.2 alike.
+// Local bundle adjustment over the map's sliding window: the keyframe poses and the points seen by at least two
+// window keyframes are refined together on the bearing error in the observed bearing's tangent plane
+// (vo/map/bearing_cost.hpp; times the focal length, so the robust loss and the outlier threshold are in pixels). The
+// oldest vo.ba.fixed_keyframes poses stay fixed: a monocular map has a 7-dof gauge (pose and scale), which two fixed
+// poses hold. With vo.ba.hold_window_scale, a prior also holds the length of the path through the window's
+// keyframes where it was before, so that the window's scale is what all its keyframes carried from the adjustments
+// before, not only the two oldest ones' baseline.
+//
+// The solver is Levenberg-Marquardt with the points eliminated (Schur complement), written for this problem: a few
+// free cameras and a thousand points. Ceres 2.1 spent 100 million instructions on one such window of KITTI's (900
+// points, 2100 observations, 6 iterations), nearly all of them in its own machinery rather than the residuals.
 //
 // At a keyframe, after adding its points:  auto report = adjust_local_window(map, config.ba, focal_px);
 // Observations that still err by more than vo.ba.outlier_px afterwards are removed from the map.
@@ -51,7 +53,7 @@ struct BundleAdjustmentReport {
     int iterations = 0;
 };
 
-/// An error when Ceres fails; a map with nothing to adjust gives an empty report.
+/// An error where the window holds a non-finite pose or point; a map with nothing to adjust gives an empty report.
 Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustmentConfig& config, double focal_px);
 
 }  // namespace kuupvo::vo

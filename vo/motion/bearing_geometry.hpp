@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "common/pose.hpp"
 #include "vo/motion/motion_config.hpp"
@@ -33,6 +34,15 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     Eigen::Matrix3d m;
     m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
     return m;
+}
+
+/// A left update of a transform by xi = (w, v): (exp([w]x), v) * T, so that a point it maps moves as p -> exp([w]x) p + v.
+inline Pose exp_se3_left(const Eigen::Matrix<double, 6, 1>& xi, const Pose& T) {
+    const Eigen::Vector3d omega = xi.head<3>();
+    const double angle = omega.norm();
+    const Eigen::Quaterniond dq =
+        angle < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega / angle));
+    return Pose(dq * T.rotation(), dq * T.translation() + xi.tail<3>());
 }
 
 /// Median of a vector's values (reorders it); 0 for an empty vector.

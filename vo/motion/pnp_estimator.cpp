@@ -16,15 +16,6 @@ namespace {
 /// rover's near-planar ground misled it, the prediction keeps far more points (measured on kuupvo-synth drives).
 constexpr double kPriorMargin = 1.3;
 
-Pose exp_se3_left(const Eigen::Matrix<double, 6, 1>& xi, const Pose& T) {
-    const Eigen::Vector3d omega = xi.head<3>();
-    const double angle = omega.norm();
-    const Eigen::Quaterniond dq =
-        angle < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega / angle));
-    // Left update p' = dR p + v of the transformed point, applied to the whole transform.
-    return Pose(dq * T.rotation(), dq * T.translation() + xi.tail<3>());
-}
-
 }  // namespace
 
 PnpEstimator::PnpEstimator(const PnpConfig& config, double focal_px) : config_(config), focal_px_(focal_px) {}
