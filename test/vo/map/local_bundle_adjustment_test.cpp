@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "test/support/synthetic_views.hpp"
 #include "vo/map/local_bundle_adjustment.hpp"
@@ -86,6 +88,8 @@ TEST_CASE("local BA: perturbed poses and points are pulled back to the truth; th
     CHECK(report->points > 200);
     CHECK(report->final_rms_px < report->initial_rms_px);
     CHECK(report->final_rms_px < 1.0);  // the observation noise is 0.5 px per axis
+    CHECK(report->iterations >= 1);
+    CHECK(report->iterations <= config.max_iterations);
     CHECK(pose_error(map, s) < 0.1 * pose_before);
     CHECK(point_error(map, s) < 0.3 * points_before);  // what is left is the depth noise of 0.5 px bearings
     for (int k = 0; k < 2; ++k) {
@@ -151,4 +155,27 @@ TEST_CASE("local BA: a map with nothing to adjust gives an empty report") {
     const auto report = vo::adjust_local_window(map, vo::BundleAdjustmentConfig{}, 500.0);
     REQUIRE(report.ok());
     CHECK(report->observations == 0);
+}
+
+TEST_CASE("local BA: a non-finite pose or point is an error naming it, and the map is left as it was") {
+    for (const bool bad_pose : {true, false}) {
+        CAPTURE(bad_pose);
+        SyntheticViews views(44);
+        vo::Map map(7);
+        const Scene s = build(views, map, 0);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        if (bad_pose) {
+            map.keyframe(s.ids[3])->T_w_c = Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(nan, 0, 0));
+        } else {
+            map.point(s.point_ids[7])->p_w.y() = nan;
+        }
+        const Pose last_before = map.keyframe(s.ids[4])->T_w_c;
+        const Eigen::Vector3d point_before = map.point(s.point_ids[0])->p_w;
+        const auto report = vo::adjust_local_window(map, vo::BundleAdjustmentConfig{}, views.focal_px());
+        REQUIRE_FALSE(report.ok());
+        CHECK(report.message().find(bad_pose ? "keyframe" : "point") != std::string::npos);
+        CHECK(report.message().find("non-finite") != std::string::npos);
+        CHECK((map.keyframe(s.ids[4])->T_w_c.translation() - last_before.translation()).norm() == 0.0);
+        CHECK((map.point(s.point_ids[0])->p_w - point_before).norm() == 0.0);
+    }
 }
