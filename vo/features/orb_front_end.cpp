@@ -6,8 +6,9 @@
 // ORB's (Rublee et al., 2011), with cv::ORB's numbers: FAST on each pyramid level, the budget split over the levels
 // in a geometric series, each level's candidates ranked by the Harris measure, orientation from the intensity
 // centroid. The corners, orientations and descriptors are cv::ORB's to the bit (a test compares them), so the
-// trajectories are too. Callgrind, KITTI's 1226x370 with config/kitti.json: 172 -> 123 million instructions per
-// frame for the front-end.
+// trajectories are too. The descriptors are cv::ORB's, computed on this pyramid. Callgrind, KITTI's 1226x370 with
+// config/kitti.json: 172 -> 123 million instructions per frame for the front-end, 85 since the description reuses the
+// pyramid and the Harris measure and orientation run in vector lanes.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -32,8 +33,9 @@ namespace {
 /// from 3x3 Sobel derivatives (k = 0.04, as in ORB). Reads x - 4 .. x + 5 and y - 4 .. y + 4. The sums are integers
 /// and the measure is formed in single precision with ORB's normalisation, so that it ranks the corners exactly as
 /// cv::ORB does: the corners, and with them the whole trajectory, are the same as with cv::ORB's detection. The
-/// window's seven columns are lanes 0..6 of eight (the eighth is masked out), a tenth of the scalar loop's
-/// instructions (KITTI: 21 of the front-end's 107 million a frame, over 10 000 candidates).
+/// window's seven columns are lanes 0..6 of eight (the eighth is masked out). The scalar loop took 21 of the
+/// front-end's 107 million instructions a frame on KITTI (10 000 candidates); with the orientation's moments below
+/// also in lanes, the front-end fell to 85 million.
 float harris_measure(const cv::Mat& image, int x, int y) {
     constexpr int kBlock = 7, kHalf = kBlock / 2;
     constexpr float kK = 0.04f;

@@ -18,7 +18,8 @@ public:
     /// sits at the camera centre or 90 degrees or more off the observed direction, where the tangent-plane offset no
     /// longer grows with the error.
     bool evaluate(const Pose& T_c_w, const Eigen::Vector3d& p_w, Eigen::Vector2d& residual,
-                  Eigen::Matrix<double, 2, 6>* d_camera = nullptr, Eigen::Matrix<double, 2, 3>* d_point = nullptr) const;
+                  Eigen::Matrix<double, 2, 6>* d_camera = nullptr,
+                  Eigen::Matrix<double, 2, 3>* d_point = nullptr) const;
 
 private:
     Eigen::Vector3d bearing_;

@@ -71,6 +71,7 @@ struct Window {
     struct Observation {
         int camera;
         TangentBearingResidual residual;
+        int free_camera = -1;  // the camera's place among the free ones, -1 where fixed
     };
     struct Point {
         PointId id;
@@ -89,8 +90,8 @@ struct Window {
 Eigen::Vector3d centre(const Pose& T_c_w) { return -(T_c_w.rotation().conjugate() * T_c_w.translation()); }
 
 /// The length of the path through the centres of cameras T_c_w (the window's, or a trial step's), in their order,
-/// and where asked for, its derivative by each free camera's left update (d / dw is nil: a left rotation turns the camera about its own centre; the centre
-/// moves by -R^T dv).
+/// and where asked for, its derivative by each free camera's left update (d / dw is nil: a left rotation turns the
+/// camera about its own centre; the centre moves by -R^T dv).
 double path_length(const std::vector<Pose>& T_c_w, const Window& w, Eigen::VectorXd* gradient) {
     const int n = static_cast<int>(T_c_w.size());
     std::vector<Eigen::Vector3d> centres;
@@ -110,8 +111,8 @@ double path_length(const std::vector<Pose>& T_c_w, const Window& w, Eigen::Vecto
         for (int k = 0; k < n; ++k) {
             const int f = w.free_index[static_cast<std::size_t>(k)];
             if (f < 0) continue;
-            gradient->segment<3>(6 * f + 3) =
-                -(T_c_w[static_cast<std::size_t>(k)].rotation_matrix() * d_length_d_centre[static_cast<std::size_t>(k)]);
+            const Eigen::Vector3d& d_length = d_length_d_centre[static_cast<std::size_t>(k)];
+            gradient->segment<3>(6 * f + 3) = -(T_c_w[static_cast<std::size_t>(k)].rotation_matrix() * d_length);
         }
     }
     return length;
@@ -210,8 +211,7 @@ private:
     /// block and gradient, and each observation's camera-point block.
     void linearise() {
         const int n = 6 * w_.free;
-        // Fixed-size blocks first: Eigen then unrolls the small products (into the dynamic matrix's blocks it did
-        // not, and forming them took most of the solver's time).
+        // Each free camera's block on its own, copied into the dense matrix at the end.
         std::vector<Matrix6d> camera_blocks(static_cast<std::size_t>(w_.free), Matrix6d::Zero());
         std::vector<Vector6d> camera_gradients(static_cast<std::size_t>(w_.free), Vector6d::Zero());
         points_normal_.assign(w_.points.size(), Eigen::Matrix3d::Zero());
@@ -224,17 +224,16 @@ private:
             const auto& point = w_.points[j];
             for (int o = point.first; o < point.first + point.count; ++o) {
                 const auto& obs = w_.observations[static_cast<std::size_t>(o)];
-                const int f = w_.free_index[static_cast<std::size_t>(obs.camera)];
+                const int f = obs.free_camera;
                 // Evaluated at the estimate evaluate_cost() accepted, where every residual is defined.
                 obs.residual.evaluate(w_.T_c_w[static_cast<std::size_t>(obs.camera)], point.p_w, r, &d_camera,
                                       &d_point);
                 const double weight = huber_weight(r.squaredNorm(), config_.huber_px);
-                const Eigen::Matrix<double, 2, 1> residual = r;
                 add_weighted_inner(points_normal_[j], weight, d_point, d_point);
-                add_weighted_inner(points_gradient_[j], weight, d_point, residual);
+                add_weighted_inner(points_gradient_[j], weight, d_point, r);
                 if (f < 0) continue;
                 add_weighted_inner(camera_blocks[static_cast<std::size_t>(f)], weight, d_camera, d_camera);
-                add_weighted_inner(camera_gradients[static_cast<std::size_t>(f)], weight, d_camera, residual);
+                add_weighted_inner(camera_gradients[static_cast<std::size_t>(f)], weight, d_camera, r);
                 Matrix63& coupling = coupling_[static_cast<std::size_t>(o)];
                 coupling.setZero();
                 add_weighted_inner(coupling, weight, d_camera, d_point);
@@ -277,7 +276,7 @@ private:
             if (!invertible) return false;
             const auto& point = w_.points[j];
             for (int a = point.first; a < point.first + point.count; ++a) {
-                const int fa = w_.free_index[static_cast<std::size_t>(w_.observations[static_cast<std::size_t>(a)].camera)];
+                const int fa = w_.observations[static_cast<std::size_t>(a)].free_camera;
                 if (fa < 0) continue;
                 Matrix63 Y;
                 multiply(coupling_[static_cast<std::size_t>(a)], inverse_points_[j], Y);
@@ -287,8 +286,7 @@ private:
                 // observations once, into the block below the diagonal (transposed where the later one's camera
                 // comes first).
                 for (int b = a; b < point.first + point.count; ++b) {
-                    const int fb =
-                        w_.free_index[static_cast<std::size_t>(w_.observations[static_cast<std::size_t>(b)].camera)];
+                    const int fb = w_.observations[static_cast<std::size_t>(b)].free_camera;
                     if (fb < 0) continue;
                     Matrix6d block;
                     multiply_transposed(Y, coupling_[static_cast<std::size_t>(b)], block);
@@ -314,7 +312,7 @@ private:
             Eigen::Vector3d g = points_gradient_[j];
             const auto& point = w_.points[j];
             for (int a = point.first; a < point.first + point.count; ++a) {
-                const int fa = w_.free_index[static_cast<std::size_t>(w_.observations[static_cast<std::size_t>(a)].camera)];
+                const int fa = w_.observations[static_cast<std::size_t>(a)].free_camera;
                 if (fa < 0) continue;
                 const Matrix63& coupling = coupling_[static_cast<std::size_t>(a)];
                 for (int k = 0; k < 3; ++k)
@@ -375,7 +373,8 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         Window::Point solver_point{id, point.p_w, static_cast<int>(window.observations.size()), 0};
         for (const Observation& o : point.observations) {
             const int camera = camera_of.at(o.keyframe);
-            const double e = observation_error_px(T_c_w[static_cast<std::size_t>(camera)], point.p_w, o.bearing, focal_px);
+            const double e =
+                observation_error_px(T_c_w[static_cast<std::size_t>(camera)], point.p_w, o.bearing, focal_px);
             // 90 degrees or more off (a chord of sqrt(2)): outside the residual's domain, and removed below.
             if (!(e < std::sqrt(2.0) * focal_px)) continue;
             window.observations.push_back({camera, TangentBearingResidual(o.bearing, focal_px)});
@@ -400,7 +399,10 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         window.T_c_w.push_back(T_c_w[static_cast<std::size_t>(k)]);
         window.free_index.push_back(k < fixed ? -1 : window.free++);
     }
-    for (auto& obs : window.observations) obs.camera = window_camera[static_cast<std::size_t>(obs.camera)];
+    for (auto& obs : window.observations) {
+        obs.camera = window_camera[static_cast<std::size_t>(obs.camera)];
+        obs.free_camera = window.free_index[static_cast<std::size_t>(obs.camera)];
+    }
     // The newest keyframe is on the path too: its pose was tracked against the window's points, so it carries
     // their scale (leaving it out did worse: 24 short drives, worst 0.23 -> 0.52 % of the path; KITTI with ORB
     // 0.045 -> 0.154 m).

@@ -36,7 +36,8 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     return m;
 }
 
-/// A left update of a transform by xi = (w, v): (exp([w]x), v) * T, so that a point it maps moves as p -> exp([w]x) p + v.
+/// A left update of a transform by xi = (w, v): (exp([w]x), v) * T, so that a point it maps moves as
+/// p -> exp([w]x) p + v.
 inline Pose exp_se3_left(const Eigen::Matrix<double, 6, 1>& xi, const Pose& T) {
     const Eigen::Vector3d omega = xi.head<3>();
     const double angle = omega.norm();

@@ -60,7 +60,8 @@ TEST_CASE("bearing cost: the residual is the tangent-plane offset in pixels, and
                 } else {
                     point_step(k - 6) = h;
                 }
-                const Evaluation plus = evaluate(residual, kuupvo::vo::exp_se3_left(camera_step, T_c_w), p_w + point_step);
+                const Evaluation plus =
+                    evaluate(residual, kuupvo::vo::exp_se3_left(camera_step, T_c_w), p_w + point_step);
                 const Evaluation minus =
                     evaluate(residual, kuupvo::vo::exp_se3_left(-camera_step, T_c_w), p_w - point_step);
                 const Eigen::Vector2d numeric = (plus.residual - minus.residual) / (2 * h);
