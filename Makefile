@@ -145,8 +145,8 @@ test: all
 demo: all
 	tools/demo/run-demo.sh $(BUILD)
 
-# The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale": the VO with
-# Sim(3) alignment, the metric scale with SE(3)): a report, not a test.
+# The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale sensitivity": the VO
+# with Sim(3) alignment, the metric scale with SE(3), KITTI ORB over nearby settings): a report, not a test.
 accuracy: all
 	FRAMES=$(FRAMES) WIDTH=$(WIDTH) HEIGHT=$(HEIGHT) SEEDS="$(SEEDS)" PARTS="$(PARTS)" \
 		tools/accuracy/run-accuracy.sh $(BUILD)
@@ -193,6 +193,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -7,7 +7,10 @@
 # height alone (wheel_odometry.source none), measured with SE(3) alignment only (bounds: ATE 2 % and 4 % of the path),
 # the Sim(3) scale factor that would still be missing, and the slip episodes found against kuupvo-synth's truth
 # (within 1 s); kitti-mini-straight's scale error from the camera height (within 5 %).
-#   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, PARTS ("vo scale")
+# Then kitti-mini-straight with ORB (config/kitti.json) over nearby settings (kitti_sensitivity.py): the median ATE and
+# how many of those runs stay within the pipeline test's bounds, as one run follows round-off there.
+#   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, PARTS ("vo scale
+#   sensitivity")
 #   picks the tables, e.g. for a quick look at the scale alone:
 #   make accuracy FRAMES=300 WIDTH=640 HEIGHT=360 PARTS=scale
 #   SEEDS ("1") renders the VO's drives on each of these terrains (kuupvo-synth --seed): a short run on one terrain
@@ -21,7 +24,7 @@ seeds="${SEEDS:-1}"
 width="${WIDTH:-1280}"
 height="${HEIGHT:-720}"
 front_ends="${FRONT_ENDS:-klt orb}"
-parts="${PARTS:-vo scale}"
+parts="${PARTS:-vo scale sensitivity}"
 # The issue's wheel odometry: 5 % noise per frame (kuupvo-synth's default 2 % encoder bias and 10 % of the time in
 # slip episodes stay). It changes only wheel_odometry.txt; a sequence rendered without it is rendered again.
 wheel_noise=0.05
@@ -215,6 +218,14 @@ case " $parts " in *" scale "*)
         run_scale kitti-mini-straight "$data/kitti-mini-straight" height - 5 config/kitti.json
     fi
     cat "$scale_report" >> "$report"
+esac
+
+case " $parts " in *" sensitivity "*)
+    if [ -d "$data/kitti-mini-straight" ]; then
+        echo "accuracy: kitti-mini-straight with ORB over nearby settings"
+        { echo; /usr/bin/python3 "$here/kitti_sensitivity.py" "$bin" "$data/kitti-mini-straight" config/kitti.json \
+            "$out/kitti-sensitivity"; } >> "$report"
+    fi
 esac
 echo "accuracy: wrote $report"
 cat "$report"
