@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
         if (file->empty()) continue;
         if (auto writable = check_writable(*file); !writable) return fail(writable.message());
     }
-    // Before any thread starts, so that every thread inherits the mask and the loop alone takes the signals.
-    daemon::block_daemon_signals();
+    // Before any thread of kuupvod's own starts, so that each inherits the mask and the loop alone takes the signals.
+    daemon::claim_daemon_signals();
 
     auto source = command_line->replay_path.empty() ? open_camera(*config)
                                                     : capture::open_replay(command_line->replay_path, config->replay);

@@ -16,7 +16,7 @@
 
 namespace kuupvo::daemon {
 
-/// Runs until the source ends or fails, or SIGTERM/SIGINT arrives. block_daemon_signals() must have run first.
+/// Runs until the source ends or fails, or SIGTERM/SIGINT arrives. claim_daemon_signals() must have run first.
 /// `config` is the one the source and pipeline were made from (command-line overrides applied), `calibration` the
 /// one the pipeline uses (it sizes the ring's slots). The trajectory and summary hold every processed frame, also
 /// when the run ends with an error. Opens LCM (when lcm.enabled) before it creates the ring, and fails without
