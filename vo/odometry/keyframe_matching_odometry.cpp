@@ -4,8 +4,9 @@
 //   - with a map, the reference features that carry map points give PnP correspondences; when that fails and the
 //     pairs show no baseline (an in-place turn), the rotation alone is estimated and the map is kept;
 //   - the keyframe policy decides when the frame becomes the new reference: with a baseline it joins the map, the
-//     unmapped pairs are triangulated and the local window is bundle-adjusted; during a turn it only becomes the new
-//     reference, carrying its map points on, so that no point is triangulated without baseline.
+//     unmapped pairs are triangulated (from the earliest keyframe each was matched in since) and the local window is
+//     bundle-adjusted; during a turn it only becomes the new reference, carrying its map points on, so that no
+//     point is triangulated without baseline.
 // A firewall reset drops the map and initialises again from the last good pose, at the recent speed as the scale.
 #include <algorithm>
 #include <cmath>
@@ -32,12 +33,21 @@ namespace {
 
 constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
 
+/// A map keyframe's view of a feature that has no map point yet, and its bearing there.
+struct Sighting {
+    KeyframeId keyframe = 0;
+    Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();
+};
+
 /// One frame's features with their bearings and, for a reference frame, the map point each one observes.
 struct ViewFeatures {
     Features features;
     std::vector<Eigen::Vector3d> bearings;  ///< unit bearing per keypoint (valid[i] says whether it has one)
     std::vector<unsigned char> valid;
     std::vector<PointId> points;            ///< map point per keypoint, kNoPoint when none
+    /// Per keypoint without a point: the earliest map keyframe that saw it, when it was matched from keyframe to
+    /// keyframe since then without the baseline to be triangulated.
+    std::vector<std::optional<Sighting>> first_sighting;
     Pose T_w_c;
     std::uint64_t sequence = 0;
     std::optional<KeyframeId> map_keyframe;  ///< set when this frame is a keyframe of the map
@@ -153,6 +163,7 @@ void KeyframeVisualOdometry::compute_bearings(ViewFeatures& view) const {
     view.bearings.resize(keypoints.size());
     view.valid.assign(keypoints.size(), 0);
     view.points.assign(keypoints.size(), kNoPoint);
+    view.first_sighting.assign(keypoints.size(), std::nullopt);
     for (std::size_t i = 0; i < keypoints.size(); ++i) {
         if (auto bearing = camera_.unproject(Eigen::Vector2d(keypoints[i].pt.x, keypoints[i].pt.y))) {
             view.bearings[i] = *bearing;
@@ -204,6 +215,7 @@ void KeyframeVisualOdometry::start_over_from(ViewFeatures& view) {
     reference_.T_w_c = motion_.last_good_T_w_c();
     reference_.map_keyframe.reset();
     std::fill(reference_.points.begin(), reference_.points.end(), kNoPoint);
+    std::fill(reference_.first_sighting.begin(), reference_.first_sighting.end(), std::nullopt);
     has_reference_ = true;
 }
 
@@ -243,7 +255,11 @@ void KeyframeVisualOdometry::try_initialise() {
     reference_.map_keyframe = map_.add_keyframe(reference_.T_w_c);
     current_.map_keyframe = map_.add_keyframe(T_w_cur);
     for (int k = 0; k < pairs_.size(); ++k) {
-        if (!two_view_.point_valid[k]) continue;
+        if (!two_view_.point_valid[k]) {
+            current_.first_sighting[pairs_.current_index[k]] =
+                Sighting{*reference_.map_keyframe, pairs_.reference_bearings[k]};
+            continue;
+        }
         const PointId id = map_.add_point(reference_.T_w_c * (two_view_.points_ref[k] * scale));
         map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
         map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
@@ -320,15 +336,45 @@ void KeyframeVisualOdometry::make_map_keyframe() {
         map_.add_observation(current_.points[c], *current_.map_keyframe, current_.bearings[c]);
         remember_descriptor(current_.points[c], static_cast<int>(c));
     }
+    const double max_error_rad = config_.motion.triangulation.max_error_px / focal_px_;
+    const Pose T_ref_w = reference_.T_w_c.inverse();
     for (int k = 0; k < pairs_.size(); ++k) {
         const int c = pairs_.current_index[k];
+        const int r = pairs_.reference_index[k];
         // Pairs whose reference feature has a point are either tracked already or a PnP outlier: neither is
         // triangulated again.
-        if (current_.points[c] != kNoPoint || reference_.points[pairs_.reference_index[k]] != kNoPoint) continue;
+        if (current_.points[c] != kNoPoint || reference_.points[r] != kNoPoint) continue;
+        // A feature seen since an earlier keyframe is triangulated from there. Rejecting far points for their
+        // measured angle over one keyframe's baseline keeps those whose noise made them look nearer, and nearer
+        // points shrink the next poses' steps: on KITTI without the bundle adjustment the steps fell from 1.40 to
+        // 0.77 of their median length over 50 frames (0.3 degrees), and faster at larger angles; over the longest
+        // baseline they stay within 0.92 to 1.08 for 42 frames. The reference's own bearing must agree with the
+        // point, so a chain that slid onto another feature is not used.
+        const std::optional<Sighting>& earlier = reference_.first_sighting[r];
+        const Keyframe* origin = earlier ? map_.keyframe(earlier->keyframe) : nullptr;
+        if (origin != nullptr) {
+            const TriangulatedPoint point =
+                triangulate(origin->T_w_c, current_.T_w_c, earlier->bearing, pairs_.current_bearings[k],
+                            config_.motion.triangulation, focal_px_);
+            if (point.check == TriangulationCheck::ok &&
+                angle_between(T_ref_w * point.p_w, pairs_.reference_bearings[k]) <= max_error_rad) {
+                const PointId id = map_.add_point(point.p_w);
+                map_.add_observation(id, earlier->keyframe, earlier->bearing);
+                map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
+                map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
+                current_.points[c] = id;
+                remember_descriptor(id, c);
+                continue;
+            }
+        }
         const TriangulatedPoint point =
             triangulate(reference_.T_w_c, current_.T_w_c, pairs_.reference_bearings[k], pairs_.current_bearings[k],
                         config_.motion.triangulation, focal_px_);
-        if (point.check != TriangulationCheck::ok) continue;
+        if (point.check != TriangulationCheck::ok) {
+            current_.first_sighting[c] =
+                origin != nullptr ? earlier : Sighting{*reference_.map_keyframe, pairs_.reference_bearings[k]};
+            continue;
+        }
         const PointId id = map_.add_point(point.p_w);
         map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
         map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
