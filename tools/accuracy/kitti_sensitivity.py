@@ -5,7 +5,8 @@ usage: kitti_sensitivity.py BIN_DIR SEQUENCE_DIR CONFIG OUT_DIR
 
 Runs the sequence through kuupvod with CONFIG (the VO's own trajectory: vo.scale off, one VO thread, as the
 pipeline test runs it) and again with each of a few settings moved by a small step, one at a time, and measures each
-run with kuupvo-eval (Sim(3)). ORB's trajectory on these 51 frames follows round-off: a change that moves no pose by a
+run with kuupvo-eval (Sim(3)); then each setting once more with the metric scale from the camera height (vo.scale on),
+whose error is 1 / (the Sim(3) scale) - 1, as the pipeline's camera-height test measures it. ORB's trajectory on these 51 frames follows round-off: a change that moves no pose by a
 micrometre at first can move the ATE from 0.05 to 0.3 m once a discrete decision (a keyframe, an inlier) goes the
 other way. So a code change is judged by the median and the share within the test's bounds over all of these runs,
 not by the one run the test makes. Writes OUT_DIR/kitti-sensitivity.md (one row per run, then the summary line) and
@@ -19,9 +20,11 @@ import statistics
 import subprocess
 import sys
 
-# The test's bounds (test/vo/pipeline_test.cpp): a pose for 50 of the 51 frames, ATE RMSE at most 0.10 m.
+# The tests' bounds (test/vo/pipeline_test.cpp): a pose for 50 of the 51 frames, ATE RMSE at most 0.10 m; the
+# camera height's scale error at most 5 %.
 MIN_POSES = 50
 MAX_ATE_M = 0.10
+MAX_SCALE_ERROR = 0.05
 
 # (dotted key, steps added to the configured value); each step makes one run.
 NEARBY = [
@@ -73,7 +76,7 @@ def run(binary_dir, sequence, out_dir, name, config):
     with open(summary) as f:
         totals = json.load(f)
     return {"name": name, "poses": report["poses"]["paired"], "ate_m": report["ape"]["translation_m"]["rmse"],
-            "keyframes": totals["tracking"]["keyframes"]}
+            "keyframes": totals["tracking"]["keyframes"], "scale_error": 1.0 / report["alignment"]["scale"] - 1.0}
 
 
 def main():
@@ -101,33 +104,50 @@ def main():
             moved = copy.deepcopy(base)
             assign(moved, key, type(value)(value + step))
             runs.append(("%s %s" % (key, lookup(moved, key)), "%+g" % step, moved))
-    # Each run its own frame ring, so that runs side by side (and a kuupvod service) do not meet.
+    jobs = []
     for index, (_, _, config) in enumerate(runs):
+        metric = copy.deepcopy(config)
+        assign(metric, "vo.scale.enabled", True)
+        jobs += [("run-%02d" % index, config), ("run-%02d-metric" % index, metric)]
+    # Each run its own frame ring, so that runs side by side (and a kuupvod service) do not meet.
+    for index, (_, config) in enumerate(jobs):
         assign(config, "frame_ring.name", "/kuupvo-sensitivity-%d-%d" % (os.getpid(), index))
 
     os.makedirs(out_dir, exist_ok=True)
     with concurrent.futures.ThreadPoolExecutor(max(1, os.cpu_count() or 1)) as pool:
-        results = list(pool.map(lambda item: run(binary_dir, sequence, out_dir, "run-%02d" % item[0], item[1][2]),
-                                enumerate(runs)))
+        finished = list(pool.map(lambda job: run(binary_dir, sequence, out_dir, job[0], job[1]), jobs))
+    results, metric_results = finished[0::2], finished[1::2]
 
-    lines = ["| setting | step | poses | ATE RMSE [m] | keyframes | within the test's bounds |", "|---|---|---|---|---|---|"]
-    ates, within = [], 0
-    for (label, step, _), result in zip(runs, results):
+    lines = ["| setting | step | poses | ATE RMSE [m] | keyframes | within the test's bounds | camera-height scale "
+             "error | within 5 % |", "|---|---|---|---|---|---|---|---|"]
+    ates, within, scale_errors, scale_within = [], 0, [], 0
+    for (label, step, _), result, metric in zip(runs, results, metric_results):
+        if "error" in metric:
+            scale_cells = "%s | no" % metric["error"].replace("|", "/")
+        else:
+            scale_ok = abs(metric["scale_error"]) <= MAX_SCALE_ERROR
+            scale_within += scale_ok
+            scale_errors.append(metric["scale_error"])
+            scale_cells = "%+.2f %% | %s" % (100 * metric["scale_error"], "yes" if scale_ok else "no")
         if "error" in result:
-            lines.append("| %s | %s | - | %s | - | no |" % (label, step, result["error"].replace("|", "/")))
+            lines.append("| %s | %s | - | %s | - | no | %s |" % (label, step, result["error"].replace("|", "/"),
+                                                                scale_cells))
             continue
         ok = result["poses"] >= MIN_POSES and result["ate_m"] <= MAX_ATE_M
         within += ok
         # A run that lost its poses counts as failed at any ATE: its median entry is infinite.
         ates.append(result["ate_m"] if result["poses"] >= MIN_POSES else float("inf"))
-        lines.append("| %s | %s | %d | %.4f | %d | %s |" % (label, step, result["poses"], result["ate_m"],
-                                                           result["keyframes"], "yes" if ok else "no"))
+        lines.append("| %s | %s | %d | %.4f | %d | %s | %s |" % (label, step, result["poses"], result["ate_m"],
+                                                                result["keyframes"], "yes" if ok else "no",
+                                                                scale_cells))
     median = statistics.median(ates) if ates else float("inf")
     lines.append("")
     lines.append("kitti-mini-straight, ORB, %s and %d nearby settings: median ATE RMSE %s, %d of %d within the "
-                 "test's bounds (%d poses, %.2f m)" % (os.path.basename(config_path), len(runs) - 1,
-                                                       "%.4f m" % median if median != float("inf") else "-",
-                                                       within, len(runs), MIN_POSES, MAX_ATE_M))
+                 "test's bounds (%d poses, %.2f m); camera-height scale: median error %s, %d of %d within %.0f %%"
+                 % (os.path.basename(config_path), len(runs) - 1,
+                    "%.4f m" % median if median != float("inf") else "-", within, len(runs), MIN_POSES, MAX_ATE_M,
+                    "%+.2f %%" % (100 * statistics.median(scale_errors)) if scale_errors else "-", scale_within,
+                    len(runs), 100 * MAX_SCALE_ERROR))
     text = "\n".join(lines) + "\n"
     with open(os.path.join(out_dir, "kitti-sensitivity.md"), "w") as f:
         f.write(text)

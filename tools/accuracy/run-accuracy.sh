@@ -8,7 +8,8 @@
 # the Sim(3) scale factor that would still be missing, and the slip episodes found against kuupvo-synth's truth
 # (within 1 s); kitti-mini-straight's scale error from the camera height (within 5 %).
 # Then kitti-mini-straight with ORB (config/kitti.json) over nearby settings (kitti_sensitivity.py): the median ATE and
-# how many of those runs stay within the pipeline test's bounds, as one run follows round-off there.
+# the camera height's scale error, and how many of those runs stay within the pipeline tests' bounds, as one run
+# follows round-off there.
 #   FRAMES (2000), WIDTH (1280), HEIGHT (720), FRONT_ENDS ("orb klt") override the defaults, PARTS ("vo scale
 #   sensitivity")
 #   picks the tables, e.g. for a quick look at the scale alone:
