@@ -336,6 +336,15 @@ void KeyframeVisualOdometry::make_map_keyframe() {
         map_.add_observation(current_.points[c], *current_.map_keyframe, current_.bearings[c]);
         remember_descriptor(current_.points[c], static_cast<int>(c));
     }
+    // A new point of pair k, observed by the reference and the current keyframe and by `earlier` when given.
+    const auto add_point = [this](const Eigen::Vector3d& p_w, const Sighting* earlier, int k) {
+        const PointId id = map_.add_point(p_w);
+        if (earlier != nullptr) map_.add_observation(id, earlier->keyframe, earlier->bearing);
+        map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
+        map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
+        current_.points[pairs_.current_index[k]] = id;
+        remember_descriptor(id, pairs_.current_index[k]);
+    };
     const double max_error_rad = config_.motion.triangulation.max_error_px / focal_px_;
     const Pose T_ref_w = reference_.T_w_c.inverse();
     for (int k = 0; k < pairs_.size(); ++k) {
@@ -358,12 +367,7 @@ void KeyframeVisualOdometry::make_map_keyframe() {
                             config_.motion.triangulation, focal_px_);
             if (point.check == TriangulationCheck::ok &&
                 angle_between(T_ref_w * point.p_w, pairs_.reference_bearings[k]) <= max_error_rad) {
-                const PointId id = map_.add_point(point.p_w);
-                map_.add_observation(id, earlier->keyframe, earlier->bearing);
-                map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
-                map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
-                current_.points[c] = id;
-                remember_descriptor(id, c);
+                add_point(point.p_w, &*earlier, k);
                 continue;
             }
         }
@@ -375,11 +379,7 @@ void KeyframeVisualOdometry::make_map_keyframe() {
                 origin != nullptr ? earlier : Sighting{*reference_.map_keyframe, pairs_.reference_bearings[k]};
             continue;
         }
-        const PointId id = map_.add_point(point.p_w);
-        map_.add_observation(id, *reference_.map_keyframe, pairs_.reference_bearings[k]);
-        map_.add_observation(id, *current_.map_keyframe, pairs_.current_bearings[k]);
-        current_.points[c] = id;
-        remember_descriptor(id, c);
+        add_point(point.p_w, nullptr, k);
     }
     // The adjustment, and what follows from it, is refine_map()'s, once this frame is the reference.
     unrefined_keyframe_ = true;
