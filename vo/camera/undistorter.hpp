@@ -2,6 +2,8 @@
 // Undistortion to a virtual pinhole camera: a camera image (pinhole-radtan or fisheye) is resampled into an
 // undistorted pinhole image of configurable size and field of view, through remap tables built once. The pipeline
 // then works in the virtual pinhole's intrinsics (pinhole()).
+#include <array>
+#include <optional>
 #include <utility>
 
 #include <opencv2/core/mat.hpp>
@@ -49,18 +51,32 @@ public:
     const CameraModel& pinhole_model() const { return pinhole_model_; }
     /// The camera the images come from.
     const CameraModel& camera() const { return camera_; }
+    /// Whether the tables move every pixel by one and the same offset (a camera without distortion whose principal
+    /// point is not the image centre, such as KITTI's rectified images), so that apply() takes its shift path.
+    bool resamples_by_shift() const { return shift_.has_value(); }
 
 private:
-    Undistorter(CameraModel camera, CameraModel pinhole_model, cv::Mat map_xy, cv::Mat map_fraction)
-        : camera_(std::move(camera)),
-          pinhole_model_(std::move(pinhole_model)),
-          map_xy_(std::move(map_xy)),
-          map_fraction_(std::move(map_fraction)) {}
+    /// A table that is one offset for every pixel: the source pixel lies `source_offset` from the output pixel, the
+    /// interpolation weights are the same everywhere, and `interior` is the part of the output whose 2x2 source
+    /// neighbourhood lies inside the camera image.
+    struct UniformShift {
+        cv::Point source_offset;
+        std::array<int, 4> weights;  ///< cv::remap's fixed-point bilinear weights (sum 2^15): top left, top right,
+                                     ///< bottom left, bottom right
+        cv::Rect interior;
+    };
+    static std::optional<UniformShift> find_uniform_shift(const cv::Mat& map_xy, const cv::Mat& map_fraction,
+                                                          cv::Size camera_size);
+    void remap(const cv::Mat& camera_image, cv::Mat& out) const;
+    void shift(const UniformShift& shift, const cv::Mat& camera_image, cv::Mat& out) const;
+
+    Undistorter(CameraModel camera, CameraModel pinhole_model, cv::Mat map_xy, cv::Mat map_fraction);
 
     CameraModel camera_;
     CameraModel pinhole_model_;
     cv::Mat map_xy_;        ///< fixed-point source positions, CV_16SC2 (cv::convertMaps), for a fast cv::remap
     cv::Mat map_fraction_;  ///< their interpolation weights, CV_16UC1
+    std::optional<UniformShift> shift_;
 };
 
 }  // namespace kuupvo::vo

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/config/json_visitors.hpp"
 #include "test/support/test_cameras.hpp"
@@ -175,6 +176,62 @@ TEST_CASE("undistort: the virtual pinhole's intrinsics follow the config") {
     cv::minMaxLoc(out, nullptr, &peak, nullptr, &at);
     CHECK(std::abs(at.x - 399.5) <= 1.0);
     CHECK(std::abs(at.y - 299.5) <= 1.0);
+}
+
+TEST_CASE("undistort: a camera without distortion is shifted to the centred principal point as cv::remap would") {
+    // KITTI's rectified images: only the principal point moves, by a fraction of a pixel or by whole pixels, either
+    // way, into an output of the camera's size or a smaller one.
+    struct Case {
+        double cx, cy;
+        int width, height;
+    };
+    const Case cases[] = {{601.8873, 183.1104, 0, 0},  // config/kitti.json: -10.6, -1.4 px
+                          {630.3, 190.7, 0, 0},        // +10.3, +3.2
+                          {625.5, 184.5, 0, 0},        // +5 whole pixels, 0
+                          {612.5, 180.0, 0, 0},        // 0, -4.5
+                          {601.8873, 183.1104, 1000, 300}};
+    cv::Mat image(370, 1226, CV_8UC1);
+    cv::RNG(7).fill(image, cv::RNG::UNIFORM, 0, 256);
+    for (const Case& c : cases) {
+        CAPTURE(c.cx);
+        CAPTURE(c.width);
+        CameraCalibration calibration;
+        calibration.model = CameraModelType::pinhole_radtan;
+        calibration.width = 1226;
+        calibration.height = 370;
+        calibration.fx = calibration.fy = 707.0912;
+        calibration.cx = c.cx;
+        calibration.cy = c.cy;
+        auto camera = CameraModel::create(calibration);
+        REQUIRE(camera.ok());
+        UndistortConfig config;
+        config.width = c.width;
+        config.height = c.height;
+        auto undistorter = Undistorter::create(*camera, config);
+        REQUIRE(undistorter.ok());
+        CHECK(undistorter->resamples_by_shift());
+        cv::Mat shifted;
+        REQUIRE(undistorter->apply(image, shifted).ok());
+
+        const auto& pinhole = undistorter->pinhole();
+        cv::Mat map(pinhole.height, pinhole.width, CV_32FC2);
+        for (int v = 0; v < map.rows; ++v)
+            for (int u = 0; u < map.cols; ++u) {
+                const float x = static_cast<float>(u + c.cx - pinhole.cx), y = static_cast<float>(v + c.cy - pinhole.cy);
+                const bool inside = x >= 0 && y >= 0 && x <= 1225 && y <= 369;
+                map.at<cv::Vec2f>(v, u) = inside ? cv::Vec2f(x, y) : cv::Vec2f(-1, -1);
+            }
+        cv::Mat remapped;
+        cv::remap(image, remapped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+        REQUIRE(shifted.size() == remapped.size());
+        CHECK(cv::countNonZero(shifted != remapped) == 0);
+    }
+
+    auto distorted = CameraModel::create(euroc_radtan());
+    REQUIRE(distorted.ok());
+    auto undistorter = Undistorter::create(*distorted, UndistortConfig{});
+    REQUIRE(undistorter.ok());
+    CHECK_FALSE(undistorter->resamples_by_shift());
 }
 
 TEST_CASE("undistort: wrong image sizes and configs are errors") {
