@@ -93,3 +93,42 @@ TEST_CASE("hamming brute force: the same matches as OpenCV's BFMatcher, ties inc
         }
     }
 }
+
+TEST_CASE("hamming brute force: every kernel this CPU runs gives the portable loop's neighbours, ties included") {
+    using kuupvo::vo::HammingKernel;
+    using kuupvo::vo::TwoNearest;
+    const auto kernels = kuupvo::vo::hamming_kernels_available();
+    REQUIRE(!kernels.empty());
+    CHECK(kernels.back() == HammingKernel::portable);
+    MESSAGE("hamming kernels on this CPU: ", kernels.size(), " (the vector ones that are missing go untested here)");
+    // ORB's 32 bytes (the vector kernels' case) and one other length; train sets of every size around a block of
+    // eight rows, with exact ties (every third row a copy of the one before) and near ties (few varied bits).
+    for (const int bytes : {32, 61}) {
+        for (const int train_rows : {0, 1, 7, 8, 9, 16, 283}) {
+            CAPTURE(bytes);
+            CAPTURE(train_rows);
+            const Features q = random_features(150, bytes, 10, 5);
+            Features t = random_features(train_rows, bytes, 3, 6);
+            for (int r = 0; r < train_rows; ++r) {
+                if (r % 3 == 2) {
+                    t.descriptors.row(r - 1).copyTo(t.descriptors.row(r));
+                } else {
+                    cv::bitwise_xor(t.descriptors.row(r), q.descriptors.row(r % 150), t.descriptors.row(r));
+                }
+            }
+            std::vector<TwoNearest> portable;
+            kuupvo::vo::hamming_nearest(q.descriptors, t.descriptors, portable, nullptr, HammingKernel::portable);
+            for (const HammingKernel kernel : kernels) {
+                CAPTURE(static_cast<int>(kernel));
+                std::vector<TwoNearest> nearest;
+                kuupvo::vo::hamming_nearest(q.descriptors, t.descriptors, nearest, nullptr, kernel);
+                REQUIRE(nearest.size() == portable.size());
+                for (std::size_t i = 0; i < nearest.size(); ++i) {
+                    CHECK(nearest[i].index == portable[i].index);
+                    CHECK(nearest[i].distance == portable[i].distance);
+                    CHECK(nearest[i].second_distance == portable[i].second_distance);
+                }
+            }
+        }
+    }
+}
