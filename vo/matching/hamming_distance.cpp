@@ -71,8 +71,8 @@ KUUPVO_WITH_POPCNT void nearest_rows(const std::uint64_t* query, int query_rows,
 #ifdef KUUPVO_X86_HAMMING_KERNELS
 // ORB's 32-byte descriptors against a whole frame's, several train rows per vector: the train rows in blocks of
 // eight, each block word by word (word w of its eight rows side by side), so that one query word meets eight rows'
-// words in one XOR. Per pair about 1.5 instructions with AVX-512's VPOPCNTQ and 8 with AVX2's nibble table, against
-// the scalar loop's 15. Only rows that come nearer than the second nearest so far go through offer(), in index
+// words in one XOR. Per pair about 1.5 instructions with AVX-512's VPOPCNTQ, against the scalar loop's 15 (AVX2's
+// nibble table took 8, but ran only 6 % faster than the scalar loop on an Intel Xeon: left out). Only rows that come nearer than the second nearest so far go through offer(), in index
 // order, so the results are the scalar loop's, ties included.
 constexpr int kBlockRows = 8, kBlockWords = 4;
 
@@ -130,52 +130,6 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(
     }
 }
 
-/// The population count of every byte of `x`, from a table of the sixteen nibbles'.
-__attribute__((target("avx2"))) inline __m256i byte_popcounts(__m256i x) {
-    const __m256i table = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,  //
-                                           0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
-    const __m256i low_nibbles = _mm256_set1_epi8(0x0f);
-    const __m256i low = _mm256_and_si256(x, low_nibbles);
-    const __m256i high = _mm256_and_si256(_mm256_srli_epi16(x, 4), low_nibbles);
-    return _mm256_add_epi8(_mm256_shuffle_epi8(table, low), _mm256_shuffle_epi8(table, high));
-}
-
-__attribute__((target("avx2"))) void nearest_blocks_avx2(const std::uint64_t* query, int query_rows,
-                                                         const std::uint64_t* blocks, int train_rows,
-                                                         TwoNearest* of_query) {
-    const int block_count = (train_rows + kBlockRows - 1) / kBlockRows;
-    alignas(32) std::uint64_t distances[kBlockRows];
-    for (int q = 0; q < query_rows; ++q) {
-        const std::uint64_t* a = query + static_cast<std::size_t>(q) * kBlockWords;
-        __m256i query_words[kBlockWords];
-        for (int w = 0; w < kBlockWords; ++w) query_words[w] = _mm256_set1_epi64x(static_cast<long long>(a[w]));
-        TwoNearest best;
-        for (int b = 0; b < block_count; ++b) {
-            const std::uint64_t* block = blocks + static_cast<std::size_t>(b) * kBlockRows * kBlockWords;
-            __m256i d[2];
-            for (int half = 0; half < 2; ++half) {
-                // At most 4 x 8 per byte: the byte sums cannot overflow before the final horizontal sum.
-                __m256i bytes = _mm256_setzero_si256();
-                for (int w = 0; w < kBlockWords; ++w) {
-                    const __m256i x = _mm256_xor_si256(
-                        query_words[w], _mm256_loadu_si256(reinterpret_cast<const __m256i*>(block + w * 8 + half * 4)));
-                    bytes = _mm256_add_epi8(bytes, byte_popcounts(x));
-                }
-                d[half] = _mm256_sad_epu8(bytes, _mm256_setzero_si256());
-            }
-            const __m256i second = _mm256_set1_epi64x(best.second_distance);
-            unsigned closer =
-                static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(second, d[0])))) |
-                static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(second, d[1])))) << 4;
-            if (b == block_count - 1) closer &= rows_in_block(b, train_rows);
-            if (closer == 0) continue;
-            _mm256_store_si256(reinterpret_cast<__m256i*>(distances), d[0]);
-            _mm256_store_si256(reinterpret_cast<__m256i*>(distances + 4), d[1]);
-            offer_block(best, b * kBlockRows, closer, distances);
-        }
-        of_query[q] = best;
-    }
-}
 #endif
 
 /// nearest_rows with the word count and the train side chosen at run time.
@@ -209,7 +163,6 @@ std::vector<HammingKernel> hamming_kernels_available() {
 #ifdef KUUPVO_X86_HAMMING_KERNELS
     if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
         kernels.push_back(HammingKernel::avx512);
-    if (__builtin_cpu_supports("avx2")) kernels.push_back(HammingKernel::avx2);
 #endif
     kernels.push_back(HammingKernel::portable);
     return kernels;
@@ -235,13 +188,8 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
 #ifdef KUUPVO_X86_HAMMING_KERNELS
     if (kernel != HammingKernel::portable && query.cols == kBlockWords * 8 && nearest_query_of_train == nullptr) {
         pack_blocks(train, packed_train);
-        if (kernel == HammingKernel::avx512) {
-            nearest_blocks_avx512(packed_query.data(), query.rows, packed_train.data(), train.rows,
-                                  nearest_train_of_query.data());
-        } else {
-            nearest_blocks_avx2(packed_query.data(), query.rows, packed_train.data(), train.rows,
-                                nearest_train_of_query.data());
-        }
+        nearest_blocks_avx512(packed_query.data(), query.rows, packed_train.data(), train.rows,
+                              nearest_train_of_query.data());
         return;
     }
 #else

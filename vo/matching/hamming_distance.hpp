@@ -1,7 +1,7 @@
 #pragma once
 // Hamming distances between binary descriptors (ORB, BRISK, AKAZE's MLDB), with the CPU's population count.
 // OpenCV's cv::hal::normHamming costs about 80 instructions per 32-byte pair in Debian's build; the portable loop here
-// about 15, the AVX2 and AVX-512 kernels 8 and 1.5. Brute-force matching computes every pair of two frames' features
+// about 15, the AVX-512 kernel 1.5. Brute-force matching computes every pair of two frames' features
 // (1500 x 1500 on KITTI with ORB: 2.2 -> 0.8 ms a frame with AVX-512 on an Intel Xeon host).
 #include <climits>
 #include <cstdint>
@@ -28,9 +28,9 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
                      std::vector<TwoNearest>* nearest_query_of_train);
 
 /// How hamming_nearest runs: on x86-64, 32-byte descriptors without the train side (ORB with the ratio test) go
-/// through AVX-512 (with VPOPCNTQ) or AVX2 where the CPU has them; everything else, and ARM, is portable C++ with
-/// the CPU's population count. All give the same results.
-enum class HammingKernel { portable, avx2, avx512 };
+/// through AVX-512 (with VPOPCNTQ) where the CPU has it; everything else, and ARM, is portable C++ with the CPU's
+/// population count. Both give the same results.
+enum class HammingKernel { portable, avx512 };
 
 /// The kernels this CPU can run, fastest first; hamming_nearest above takes the first.
 std::vector<HammingKernel> hamming_kernels_available();
