@@ -17,6 +17,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vo/features/exact_linear_resize.hpp"
 #include "vo/features/front_end_factory.hpp"
 #include "vo/features/grid_bucketing.hpp"
 
@@ -247,7 +248,7 @@ private:
             } else {
                 const cv::Size size(cvRound(static_cast<float>(image.cols) / scale),
                                     cvRound(static_cast<float>(image.rows) / scale));
-                cv::resize(levels_[static_cast<std::size_t>(l - 1)], level, size, 0, 0, cv::INTER_LINEAR_EXACT);
+                resize_.resize(levels_[static_cast<std::size_t>(l - 1)], level, size);
             }
             const int wanted = l == levels - 1 ? std::max(0, budget - assigned)
                                                : cvRound(share);
@@ -290,6 +291,7 @@ private:
     int max_features_;
     cv::Ptr<cv::ORB> describer_;
     OrientationDisc disc_;
+    ExactLinearResize resize_;
     // Buffers reused from frame to frame.
     std::vector<cv::Mat> levels_;
     std::vector<cv::KeyPoint> candidates_, level_corners_, level_keypoints_;
