@@ -126,6 +126,14 @@ $(LCM_PYTHON): $(LCM_TYPES) $(BUILD)/config.mk
 	$(Q)rm -rf $(@D) && mkdir -p $(BUILD)/share/python
 	$(Q)lcm-gen --python --ppath $(BUILD)/share/python $(LCM_TYPES)
 
+ifeq ($(SANITIZE),)
+# vo/ is the per-frame pipeline: -O3's vectorisation of its small fixed-size products (the bundle adjustment's
+# normal equations, PnP's refinement) took 0.8 ms a frame off KITTI ORB (mean 15.8 -> 15.0 ms, six interleaved runs on
+# an Intel Xeon host), with the trajectory the same byte for byte: no reassociation without -ffast-math, and
+# x86-64's baseline has no FMA to contract into.
+$(BUILD)/obj/vo/%.o: CXXFLAGS += -O3
+endif
+
 # Third-party headers are system includes, so -Werror applies to project code only; test/ also sees doctest.
 $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@mkdir -p $(@D)
