@@ -13,8 +13,7 @@ constexpr int kOne = 256;  // the weights' 8 fractional bits
 ExactLinearResize::Axis ExactLinearResize::axis(int from, int to) {
     Axis a;
     a.first.resize(static_cast<std::size_t>(to));
-    a.weight_first.resize(static_cast<std::size_t>(to));
-    a.weight_second.resize(static_cast<std::size_t>(to));
+    a.weight_pairs.reserve(2 * static_cast<std::size_t>(to));
     // OpenCV's: the source position of output index i is (i + 0.5) / (to / from) - 0.5; before the first pixel
     // the first is taken alone, past the last the last.
     const cv::softdouble scale = cv::softdouble::one() / cv::softdouble(static_cast<double>(to) / from);
@@ -29,10 +28,9 @@ ExactLinearResize::Axis ExactLinearResize::axis(int from, int to) {
             first = whole;
             second_weight = cvRound((position - cv::softdouble(whole)) * cv::softdouble(kOne));
         }
-        const auto k = static_cast<std::size_t>(i);
-        a.first[k] = first;
-        a.weight_first[k] = static_cast<std::uint16_t>(kOne - second_weight);
-        a.weight_second[k] = static_cast<std::uint16_t>(second_weight);
+        a.first[static_cast<std::size_t>(i)] = first;
+        a.weight_pairs.push_back(static_cast<std::int16_t>(kOne - second_weight));
+        a.weight_pairs.push_back(static_cast<std::int16_t>(second_weight));
     }
     return a;
 }
@@ -70,26 +68,43 @@ void ExactLinearResize::run(const Plan& plan, const cv::Mat& src, cv::Mat& dst) 
     dst.create(plan.to, CV_8UC1);
     const int width = plan.from.width;
     blended_row_.resize(static_cast<std::size_t>(width));
-    std::uint16_t* blended = blended_row_.data();
+    std::int16_t* blended = blended_row_.data();
+    // The blends are 255 x 256 at most; less 2^15 they fit signed lanes, and a dot product of such a pair with
+    // weights that sum to 2^8 comes out 2^23 low.
+    constexpr std::uint16_t kHalf16 = 1u << 15;
+    constexpr std::int32_t kBias = (1 << 23) + (1 << 15);  // the 2^23 back, and half of the final 2^16 to round
+    const cv::v_uint16x8 half16 = cv::v_setall_u16(kHalf16);
+    const cv::v_int32x4 bias = cv::v_setall_s32(kBias);
     for (int y = 0; y < plan.to.height; ++y) {
         const auto k = static_cast<std::size_t>(y);
         const std::uint8_t* upper = src.ptr<std::uint8_t>(plan.y.first[k]);
         const std::uint8_t* lower = src.ptr<std::uint8_t>(plan.y.first[k] + 1);
-        const std::uint16_t a = plan.y.weight_first[k], b = plan.y.weight_second[k];
-        // 255 x 256 at most: the blend fits 16 bits.
+        const auto a = static_cast<std::uint16_t>(plan.y.weight_pairs[2 * k]);
+        const auto b = static_cast<std::uint16_t>(plan.y.weight_pairs[2 * k + 1]);
         const cv::v_uint16x8 va = cv::v_setall_u16(a), vb = cv::v_setall_u16(b);
         int x = 0;
-        for (; x + 8 <= width; x += 8)
-            cv::v_store(blended + x, cv::v_add_wrap(cv::v_mul_wrap(cv::v_load_expand(upper + x), va),
-                                                    cv::v_mul_wrap(cv::v_load_expand(lower + x), vb)));
-        for (; x < width; ++x) blended[x] = static_cast<std::uint16_t>(upper[x] * a + lower[x] * b);
+        for (; x + 8 <= width; x += 8) {
+            const cv::v_uint16x8 sum = cv::v_add_wrap(cv::v_mul_wrap(cv::v_load_expand(upper + x), va),
+                                                      cv::v_mul_wrap(cv::v_load_expand(lower + x), vb));
+            cv::v_store(blended + x, cv::v_reinterpret_as_s16(cv::v_sub_wrap(sum, half16)));
+        }
+        for (; x < width; ++x)
+            blended[x] = static_cast<std::int16_t>(static_cast<int>(upper[x] * a + lower[x] * b) - kHalf16);
         std::uint8_t* out = dst.ptr<std::uint8_t>(y);
-        for (int u = 0; u < plan.to.width; ++u) {
-            const auto i = static_cast<std::size_t>(u);
-            const int first = plan.x.first[i];
-            const std::uint32_t sum = static_cast<std::uint32_t>(blended[first]) * plan.x.weight_first[i] +
-                                      static_cast<std::uint32_t>(blended[first + 1]) * plan.x.weight_second[i];
-            out[u] = static_cast<std::uint8_t>((sum + (1u << 15)) >> 16);
+        const int* first = plan.x.first.data();
+        const std::int16_t* weights = plan.x.weight_pairs.data();
+        int u = 0;
+        for (; u + 8 <= plan.to.width; u += 8) {
+            const cv::v_int32x4 low =
+                cv::v_dotprod(cv::v_lut_pairs(blended, first + u), cv::v_load(weights + 2 * u)) + bias;
+            const cv::v_int32x4 high =
+                cv::v_dotprod(cv::v_lut_pairs(blended, first + u + 4), cv::v_load(weights + 2 * u + 8)) + bias;
+            cv::v_pack_u_store(out + u, cv::v_pack(low >> 16, high >> 16));
+        }
+        for (; u < plan.to.width; ++u) {
+            const int i = first[u];
+            const std::int32_t dot = blended[i] * weights[2 * u] + blended[i + 1] * weights[2 * u + 1];
+            out[u] = static_cast<std::uint8_t>((dot + kBias) >> 16);
         }
     }
 }

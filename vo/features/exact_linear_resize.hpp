@@ -3,7 +3,7 @@
 // pyramid, each level from the one before (KITTI: 17 of the front-end's 85 million instructions a frame in
 // cv::resize). The result is a sum of exact integer products, the source pixels times 8-bit fixed-point weights per
 // axis, rounded once; so the two passes may run in either order. Here the vertical one runs first, along whole rows
-// in vector lanes, and the horizontal one reads its pairs from that row. The weights are computed as OpenCV's are,
+// in vector lanes, and the horizontal one gathers its pairs from that row, four outputs to a dot product. The weights are computed as OpenCV's are,
 // in its software double precision (cv::softdouble), so that they are the same on every CPU.
 //
 // Every pair of sizes is checked once against cv::resize on a random image; where the two differ (an OpenCV whose
@@ -25,10 +25,11 @@ public:
     bool runs_here(cv::Size from, cv::Size to);
 
 private:
-    /// Per output index along one axis: the first of its two source indices and their weights (sum 256).
+    /// Per output index along one axis: the first of its two source indices, and their two weights (sum 256)
+    /// side by side, as dot products take them.
     struct Axis {
         std::vector<int> first;
-        std::vector<std::uint16_t> weight_first, weight_second;
+        std::vector<std::int16_t> weight_pairs;
     };
     struct Plan {
         cv::Size from, to;
@@ -41,7 +42,8 @@ private:
     void run(const Plan& plan, const cv::Mat& src, cv::Mat& dst);
 
     std::vector<Plan> plans_;
-    std::vector<std::uint16_t> blended_row_;  // one output row's vertical blend, along the source's width
+    /// One output row's vertical blend along the source's width, less 2^15 so that it fits signed 16-bit lanes.
+    std::vector<std::int16_t> blended_row_;
 };
 
 }  // namespace kuupvo::vo

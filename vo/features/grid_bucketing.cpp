@@ -2,17 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <cstdint>
+#include <cstring>
 
 namespace kuupvo::vo {
 
+namespace {
+
+/// The keypoints' indices by falling response, equal responses by index: one 64-bit key per keypoint, the response
+/// in the high half (its bits turned so that unsigned order is float order, then inverted) and the index in the low
+/// half, sorted as integers. The order is a stable sort's by response, and it costs a fraction of sorting indices
+/// through the keypoints (ORB on KITTI ranks 15 000 candidates a frame: 0.8 ms in std::stable_sort here).
+void order_by_response(const std::vector<cv::KeyPoint>& keypoints, std::vector<int>& order) {
+    std::vector<std::uint64_t> keys(keypoints.size());
+    for (std::size_t i = 0; i < keypoints.size(); ++i) {
+        const float response = keypoints[i].response == 0.f ? 0.f : keypoints[i].response;  // -0 ranks as +0
+        std::uint32_t bits;
+        std::memcpy(&bits, &response, sizeof(bits));
+        const std::uint32_t ascending = (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
+        keys[i] = static_cast<std::uint64_t>(~ascending) << 32 | static_cast<std::uint32_t>(i);
+    }
+    std::sort(keys.begin(), keys.end());
+    order.resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<int>(keys[i] & 0xffffffffu);
+}
+
+}  // namespace
+
 void bucket_indices(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_size, const GridConfig& grid,
                     int max_total, std::vector<int>& kept) {
-    std::vector<int> order(keypoints.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&keypoints](int a, int b) {
-        return keypoints[static_cast<std::size_t>(a)].response > keypoints[static_cast<std::size_t>(b)].response;
-    });
+    std::vector<int> order;
+    order_by_response(keypoints, order);
     const auto total = static_cast<std::size_t>(max_total);
     kept.clear();
     if (!grid.enabled) {

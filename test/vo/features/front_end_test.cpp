@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <tuple>
 
 #include <kuupvo/build_features.hpp>
@@ -204,6 +205,42 @@ TEST_CASE("features: bucketing keeps the strongest per cell, up to the total") {
     grid.enabled = true;
     grid.oversample = 2.5;
     CHECK(kuupvo::vo::detector_budget(grid, 1000) == 2500);
+}
+
+TEST_CASE("features: bucketing ranks by falling response as a stable sort does, ties and negatives included") {
+    // Harris responses are negative at edges; many candidates tie; -0 and +0 are one response.
+    cv::RNG rng(3);
+    std::vector<cv::KeyPoint> keypoints;
+    for (int i = 0; i < 3000; ++i) {
+        const float response = i % 7 == 0 ? (i % 2 == 0 ? 0.f : -0.f) : static_cast<float>(rng.uniform(-20, 20)) / 4;
+        keypoints.emplace_back(cv::Point2f(rng.uniform(0.f, 640.f), rng.uniform(0.f, 480.f)), 7.f, -1.f, response);
+    }
+    std::vector<int> expected(keypoints.size());
+    std::iota(expected.begin(), expected.end(), 0);
+    std::stable_sort(expected.begin(), expected.end(), [&keypoints](int a, int b) {
+        return keypoints[static_cast<std::size_t>(a)].response > keypoints[static_cast<std::size_t>(b)].response;
+    });
+    GridConfig grid;
+    grid.enabled = false;
+    std::vector<int> kept;
+    kuupvo::vo::bucket_indices(keypoints, {640, 480}, grid, 3000, kept);
+    CHECK(kept == expected);
+    // With the grid, each cell keeps its first ones in that order.
+    grid.enabled = true;
+    grid.cols = 4;
+    grid.rows = 3;
+    grid.max_per_cell = 20;
+    kuupvo::vo::bucket_indices(keypoints, {640, 480}, grid, 3000, kept);
+    std::vector<int> per_cell(12, 0), expected_kept;
+    for (const int i : expected) {
+        int& n = per_cell[static_cast<std::size_t>(
+            kuupvo::vo::grid_cell(keypoints[static_cast<std::size_t>(i)].pt, {640, 480}, grid))];
+        if (n < 20) {
+            ++n;
+            expected_kept.push_back(i);
+        }
+    }
+    CHECK(kept == expected_kept);
 }
 
 TEST_CASE("features: KLT follows corners into the next KITTI frame consistently with one epipolar geometry" *
