@@ -102,6 +102,7 @@ Result<PinholeRadtan> PinholeRadtan::create(const CameraCalibration& c) {
     lens.p1_ = coefficient(c, 2);
     lens.p2_ = coefficient(c, 3);
     lens.k3_ = coefficient(c, 4);
+    lens.undistorted_ = lens.k1_ == 0 && lens.k2_ == 0 && lens.p1_ == 0 && lens.p2_ == 0 && lens.k3_ == 0;
     // The model is one-to-one out to the first radius where the Jacobian of the distortion stops being positive
     // definite in some direction: without tangential terms, where d/dr of the distorted radius reaches zero.
     const auto smallest_determinant = [&lens](double r) {
@@ -148,6 +149,7 @@ std::optional<Eigen::Vector2d> PinholeRadtan::project(const Eigen::Vector3d& p_c
     if (!(p_c.z() > 0)) return std::nullopt;
     const Eigen::Vector2d xy = p_c.head<2>() / p_c.z();
     if (xy.squaredNorm() > max_radius_ * max_radius_) return std::nullopt;
+    if (undistorted_) return Eigen::Vector2d(fx_ * xy.x() + cx_, fy_ * xy.y() + cy_);
     Eigen::Matrix2d unused;
     const Eigen::Vector2d d = distort(xy, unused);
     return Eigen::Vector2d(fx_ * d.x() + cx_, fy_ * d.y() + cy_);

@@ -5,6 +5,7 @@
 #include <map>
 #include <numeric>
 #include <tuple>
+#include <utility>
 
 #include <kuupvo/build_features.hpp>
 #include <opencv2/imgproc.hpp>
@@ -225,22 +226,28 @@ TEST_CASE("features: bucketing ranks by falling response as a stable sort does, 
     std::vector<int> kept;
     kuupvo::vo::bucket_indices(keypoints, {640, 480}, grid, 3000, kept);
     CHECK(kept == expected);
-    // With the grid, each cell keeps its first ones in that order.
+    // With the grid, each cell keeps its first ones in that order, up to the total.
     grid.enabled = true;
     grid.cols = 4;
     grid.rows = 3;
-    grid.max_per_cell = 20;
-    kuupvo::vo::bucket_indices(keypoints, {640, 480}, grid, 3000, kept);
-    std::vector<int> per_cell(12, 0), expected_kept;
-    for (const int i : expected) {
-        int& n = per_cell[static_cast<std::size_t>(
-            kuupvo::vo::grid_cell(keypoints[static_cast<std::size_t>(i)].pt, {640, 480}, grid))];
-        if (n < 20) {
-            ++n;
-            expected_kept.push_back(i);
+    // A total the cells can fill (they are ranked a chunk at a time: 1000, then the rest) and one they cannot
+    // (every chunk up to the last).
+    for (const auto& [cap, total] : {std::pair{20, 100}, std::pair{5, 500}}) {
+        CAPTURE(cap);
+        grid.max_per_cell = cap;
+        kuupvo::vo::bucket_indices(keypoints, {640, 480}, grid, total, kept);
+        std::vector<int> per_cell(12, 0), expected_kept;
+        for (const int i : expected) {
+            if (static_cast<int>(expected_kept.size()) == total) break;
+            int& n = per_cell[static_cast<std::size_t>(
+                kuupvo::vo::grid_cell(keypoints[static_cast<std::size_t>(i)].pt, {640, 480}, grid))];
+            if (n < cap) {
+                ++n;
+                expected_kept.push_back(i);
+            }
         }
+        CHECK(kept == expected_kept);
     }
-    CHECK(kept == expected_kept);
 }
 
 TEST_CASE("features: KLT follows corners into the next KITTI frame consistently with one epipolar geometry" *
