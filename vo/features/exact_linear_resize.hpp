@@ -3,8 +3,9 @@
 // pyramid, each level from the one before (KITTI: 17 of the front-end's 85 million instructions a frame in
 // cv::resize). The result is a sum of exact integer products, the source pixels times 8-bit fixed-point weights per
 // axis, rounded once; so the two passes may run in either order. Here the vertical one runs first, along whole rows
-// in vector lanes, and the horizontal one gathers its pairs from that row, four outputs to a dot product. The weights are computed as OpenCV's are,
-// in its software double precision (cv::softdouble), so that they are the same on every CPU.
+// in vector lanes, and the horizontal one gathers its pairs from that row, four outputs to a dot product. The
+// weights are computed as OpenCV's are, in its software double precision (cv::softdouble), so that they are the
+// same on every CPU.
 //
 // Every pair of sizes is checked once against cv::resize on a random image; where the two differ (an OpenCV whose
 // INTER_LINEAR_EXACT is not this, or a hardware abstraction layer that takes the call), that pair goes on through

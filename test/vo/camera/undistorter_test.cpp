@@ -217,7 +217,8 @@ TEST_CASE("undistort: a camera without distortion is shifted to the centred prin
         cv::Mat map(pinhole.height, pinhole.width, CV_32FC2);
         for (int v = 0; v < map.rows; ++v)
             for (int u = 0; u < map.cols; ++u) {
-                const float x = static_cast<float>(u + c.cx - pinhole.cx), y = static_cast<float>(v + c.cy - pinhole.cy);
+                const auto x = static_cast<float>(u + c.cx - pinhole.cx);
+                const auto y = static_cast<float>(v + c.cy - pinhole.cy);
                 const bool inside = x >= 0 && y >= 0 && x <= 1225 && y <= 369;
                 map.at<cv::Vec2f>(v, u) = inside ? cv::Vec2f(x, y) : cv::Vec2f(-1, -1);
             }
