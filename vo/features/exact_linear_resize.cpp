@@ -1,5 +1,7 @@
 #include "vo/features/exact_linear_resize.hpp"
 
+#include <cstring>
+
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/core/softfloat.hpp>
 #include <opencv2/imgproc.hpp>
@@ -93,12 +95,17 @@ void ExactLinearResize::run(const Plan& plan, const cv::Mat& src, cv::Mat& dst) 
         std::uint8_t* out = dst.ptr<std::uint8_t>(y);
         const int* first = plan.x.first.data();
         const std::int16_t* weights = plan.x.weight_pairs.data();
+        // Four outputs' source pairs in one vector, a pair to a 32-bit lane. (OpenCV's v_lut_pairs does this with a
+        // misaligned int load, which UBSan stops.)
+        const auto pairs = [blended, first](int u) {
+            std::int32_t lanes[4];
+            for (int k = 0; k < 4; ++k) std::memcpy(&lanes[k], blended + first[u + k], sizeof(lanes[k]));
+            return cv::v_reinterpret_as_s16(cv::v_int32x4(lanes[0], lanes[1], lanes[2], lanes[3]));
+        };
         int u = 0;
         for (; u + 8 <= plan.to.width; u += 8) {
-            const cv::v_int32x4 low =
-                cv::v_dotprod(cv::v_lut_pairs(blended, first + u), cv::v_load(weights + 2 * u)) + bias;
-            const cv::v_int32x4 high =
-                cv::v_dotprod(cv::v_lut_pairs(blended, first + u + 4), cv::v_load(weights + 2 * u + 8)) + bias;
+            const cv::v_int32x4 low = cv::v_dotprod(pairs(u), cv::v_load(weights + 2 * u)) + bias;
+            const cv::v_int32x4 high = cv::v_dotprod(pairs(u + 4), cv::v_load(weights + 2 * u + 8)) + bias;
             cv::v_pack_u_store(out + u, cv::v_pack(low >> 16, high >> 16));
         }
         for (; u < plan.to.width; ++u) {

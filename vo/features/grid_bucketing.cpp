@@ -9,50 +9,56 @@ namespace kuupvo::vo {
 
 namespace {
 
-/// One 64-bit key per keypoint: the response in the high half (its bits turned so that unsigned order is float
-/// order, then inverted) and the index in the low half. Ascending keys are the keypoints by falling response, equal
-/// responses by index: a stable sort's order.
-void response_keys(const std::vector<cv::KeyPoint>& keypoints, std::vector<std::uint64_t>& keys) {
-    keys.resize(keypoints.size());
-    for (std::size_t i = 0; i < keypoints.size(); ++i) {
+/// The keypoints' indices by falling response, equal responses by index (a stable sort's order), by a radix sort:
+/// each response's bits turned so that unsigned order is float order, then inverted, and sorted a byte at a time
+/// from the lowest, each pass stable. ORB on KITTI ranks 15 000 candidates a frame to keep 1500: a stable sort of
+/// indices through the keypoints took 0.8 ms of it, std::sort of (response, index) keys 0.4 ms.
+void order_by_response(const std::vector<cv::KeyPoint>& keypoints, std::vector<int>& order) {
+    const std::size_t n = keypoints.size();
+    std::vector<std::uint32_t> keys(n), sorted_keys(n);
+    std::vector<int> sorted(n);
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
         const float response = keypoints[i].response == 0.f ? 0.f : keypoints[i].response;  // -0 ranks as +0
         std::uint32_t bits;
         std::memcpy(&bits, &response, sizeof(bits));
-        const std::uint32_t ascending = (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
-        keys[i] = static_cast<std::uint64_t>(~ascending) << 32 | static_cast<std::uint32_t>(i);
+        keys[i] = ~((bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u);
+        order[i] = static_cast<int>(i);
+    }
+    for (int shift = 0; shift < 32; shift += 8) {
+        std::size_t start[257] = {};
+        for (const std::uint32_t key : keys) ++start[((key >> shift) & 0xffu) + 1];
+        for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t to = start[(keys[i] >> shift) & 0xffu]++;
+            sorted_keys[to] = keys[i];
+            sorted[to] = order[i];
+        }
+        keys.swap(sorted_keys);
+        order.swap(sorted);
     }
 }
 
 }  // namespace
 
-// The keypoints are ranked a chunk at a time (the next strongest, found by nth_element, then sorted) until the
-// total is kept: ORB on KITTI ranks 15 000 candidates a frame to keep 1500, and a stable sort of indices through
-// the keypoints took 0.8 ms of it, sorting all the keys 0.4 ms.
 void bucket_indices(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_size, const GridConfig& grid,
                     int max_total, std::vector<int>& kept) {
-    std::vector<std::uint64_t> keys;
-    response_keys(keypoints, keys);
+    std::vector<int> order;
+    order_by_response(keypoints, order);
     const auto total = static_cast<std::size_t>(max_total);
-    const int cap = grid.enabled ? grid_cell_cap(grid, max_total) : max_total;
-    std::vector<int> count(grid.enabled ? static_cast<std::size_t>(grid.cols * grid.rows) : 0, 0);
     kept.clear();
-    std::size_t chunk = 2 * total;
-    for (auto begin = keys.begin(); begin != keys.end() && kept.size() < total; chunk *= 2) {
-        const auto left = static_cast<std::size_t>(keys.end() - begin);
-        const auto end = begin + static_cast<std::ptrdiff_t>(std::min(chunk, left));
-        std::nth_element(begin, end - 1, keys.end());
-        std::sort(begin, end);
-        for (auto key = begin; key != end && kept.size() < total; ++key) {
-            const auto index = static_cast<int>(*key & 0xffffffffu);
-            if (grid.enabled) {
-                const cv::Point2f& p = keypoints[static_cast<std::size_t>(index)].pt;
-                int& in_cell = count[static_cast<std::size_t>(grid_cell(p, image_size, grid))];
-                if (in_cell >= cap) continue;
-                ++in_cell;
-            }
-            kept.push_back(index);
-        }
-        begin = end;
+    if (!grid.enabled) {
+        kept.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(std::min(total, order.size())));
+        return;
+    }
+    const int cap = grid_cell_cap(grid, max_total);
+    std::vector<int> count(static_cast<std::size_t>(grid.cols * grid.rows), 0);
+    for (std::size_t i = 0; i < order.size() && kept.size() < total; ++i) {
+        const cv::Point2f& p = keypoints[static_cast<std::size_t>(order[i])].pt;
+        int& in_cell = count[static_cast<std::size_t>(grid_cell(p, image_size, grid))];
+        if (in_cell >= cap) continue;
+        ++in_cell;
+        kept.push_back(order[i]);
     }
 }
 

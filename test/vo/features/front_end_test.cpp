@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -209,11 +212,20 @@ TEST_CASE("features: bucketing keeps the strongest per cell, up to the total") {
 }
 
 TEST_CASE("features: bucketing ranks by falling response as a stable sort does, ties and negatives included") {
-    // Harris responses are negative at edges; many candidates tie; -0 and +0 are one response.
+    // Harris responses are negative at edges; candidates tie (every fifth takes an earlier one's response); -0 and
+    // +0 are one response; every third lies within a few hundred units in the last place of +-1, so that they differ
+    // in their lowest byte only; the rest anywhere.
     cv::RNG rng(3);
     std::vector<cv::KeyPoint> keypoints;
     for (int i = 0; i < 3000; ++i) {
-        const float response = i % 7 == 0 ? (i % 2 == 0 ? 0.f : -0.f) : static_cast<float>(rng.uniform(-20, 20)) / 4;
+        float response = rng.uniform(-5.f, 5.f) * std::pow(10.f, static_cast<float>(rng.uniform(-3, 3)));
+        if (i % 3 == 0) {
+            const std::uint32_t one = i % 2 == 0 ? 0x3f800000u : 0xbf800000u;  // the bits of +1 and -1
+            const std::uint32_t bits = one + static_cast<std::uint32_t>(rng.uniform(0, 300));
+            std::memcpy(&response, &bits, sizeof(response));
+        }
+        if (i % 7 == 0) response = i % 2 == 0 ? 0.f : -0.f;
+        if (i % 5 == 0 && i > 0) response = keypoints[static_cast<std::size_t>(rng.uniform(0, i))].response;
         keypoints.emplace_back(cv::Point2f(rng.uniform(0.f, 640.f), rng.uniform(0.f, 480.f)), 7.f, -1.f, response);
     }
     std::vector<int> expected(keypoints.size());
