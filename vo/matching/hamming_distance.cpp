@@ -130,7 +130,6 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(
         of_query[q] = best;
     }
 }
-
 #endif
 
 /// nearest_rows with the word count and the train side chosen at run time.
@@ -179,6 +178,8 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
                      std::vector<TwoNearest>* nearest_query_of_train, HammingKernel kernel) {
     CV_Assert(query.type() == CV_8U && train.type() == CV_8U && (query.empty() || train.empty() ||
                                                                  query.cols == train.cols));
+    static const bool has_avx512 = hamming_kernels_available().front() == HammingKernel::avx512;
+    CV_Assert(kernel != HammingKernel::avx512 || has_avx512);  // its instructions would stop the process
     nearest_train_of_query.assign(static_cast<std::size_t>(query.rows), TwoNearest{});
     if (nearest_query_of_train != nullptr) nearest_query_of_train->assign(static_cast<std::size_t>(train.rows),
                                                                           TwoNearest{});
@@ -193,8 +194,6 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
                               nearest_train_of_query.data());
         return;
     }
-#else
-    (void)kernel;
 #endif
     pack_words(train, words, packed_train);
     TwoNearest* of_train = nearest_query_of_train != nullptr ? nearest_query_of_train->data() : nullptr;
