@@ -65,7 +65,7 @@ Undistorter::Undistorter(CameraModel camera, CameraModel pinhole_model, cv::Mat 
     // rounding below are cv::remap's fixed-point ones, and this checks them against the OpenCV at hand once.
     cv::Mat probe(camera_.height(), camera_.width(), CV_8UC1), by_remap, by_shift;
     cv::RNG(1).fill(probe, cv::RNG::UNIFORM, 0, 256);
-    remap(probe, by_remap);
+    remap(probe, by_remap, cv::Rect(cv::Point(), map_xy_.size()));
     shift(*shift_, probe, by_shift);
     if (cv::norm(by_remap, by_shift, cv::NORM_INF) != 0) {
         log::warn("undistort", "the shift path differs from cv::remap in this OpenCV; every frame takes cv::remap");
@@ -109,12 +109,13 @@ Status Undistorter::apply(const cv::Mat& camera_image, cv::Mat& out) const {
     if (shift_ && camera_image.type() == CV_8UC1)
         shift(*shift_, camera_image, out);
     else
-        remap(camera_image, out);
+        remap(camera_image, out, cv::Rect(cv::Point(), map_xy_.size()));
     return {};
 }
 
-void Undistorter::remap(const cv::Mat& camera_image, cv::Mat& out) const {
-    cv::remap(camera_image, out, map_xy_, map_fraction_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+void Undistorter::remap(const cv::Mat& camera_image, cv::Mat& out, const cv::Rect& region) const {
+    cv::remap(camera_image, out, map_xy_(region), map_fraction_(region), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar::all(0));
 }
 
 // cv::remap gathers each pixel's four neighbours through the table (KITTI: 18 of ORB's 205 million instructions a
@@ -130,8 +131,7 @@ void Undistorter::shift(const UniformShift& shift, const cv::Mat& camera_image, 
     for (const cv::Rect& rim : rims) {
         if (rim.area() == 0) continue;
         cv::Mat part = out(rim);
-        cv::remap(camera_image, part, map_xy_(rim), map_fraction_(rim), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                  cv::Scalar::all(0));
+        remap(camera_image, part, rim);
     }
     const cv::Point offset = shift.source_offset;
     const auto [w00, w01, w10, w11] = shift.weights;

@@ -67,7 +67,8 @@ private:
     };
     static std::optional<UniformShift> find_uniform_shift(const cv::Mat& map_xy, const cv::Mat& map_fraction,
                                                           cv::Size camera_size);
-    void remap(const cv::Mat& camera_image, cv::Mat& out) const;
+    /// cv::remap of the output pixels in `region` (the whole image, or a part of `out` already allocated).
+    void remap(const cv::Mat& camera_image, cv::Mat& out, const cv::Rect& region) const;
     void shift(const UniformShift& shift, const cv::Mat& camera_image, cv::Mat& out) const;
 
     Undistorter(CameraModel camera, CameraModel pinhole_model, cv::Mat map_xy, cv::Mat map_fraction);

@@ -55,15 +55,18 @@ const ExactLinearResize::Plan& ExactLinearResize::plan(cv::Size from, cv::Size t
 }
 
 bool ExactLinearResize::runs_here(cv::Size from, cv::Size to) {
-    return from.width >= 2 && from.height >= 2 && to.width >= 1 && to.height >= 1 && plan(from, to).same_as_opencv;
+    return sizes_supported(from, to) && plan(from, to).same_as_opencv;
 }
 
 void ExactLinearResize::resize(const cv::Mat& src, cv::Mat& dst, cv::Size size) {
-    if (src.type() != CV_8UC1 || !runs_here(src.size(), size)) {
-        cv::resize(src, dst, size, 0, 0, cv::INTER_LINEAR_EXACT);
-        return;
+    if (src.type() == CV_8UC1 && sizes_supported(src.size(), size)) {
+        const Plan& p = plan(src.size(), size);
+        if (p.same_as_opencv) {
+            run(p, src, dst);
+            return;
+        }
     }
-    run(plan(src.size(), size), src, dst);
+    cv::resize(src, dst, size, 0, 0, cv::INTER_LINEAR_EXACT);
 }
 
 void ExactLinearResize::run(const Plan& plan, const cv::Mat& src, cv::Mat& dst) {

@@ -38,6 +38,11 @@ private:
         bool same_as_opencv = false;
     };
 
+    /// Both sides at least 2 px in the source and 1 px in the output: each output pixel has two source pixels
+    /// per axis to blend.
+    static bool sizes_supported(cv::Size from, cv::Size to) {
+        return from.width >= 2 && from.height >= 2 && to.width >= 1 && to.height >= 1;
+    }
     static Axis axis(int from, int to);
     const Plan& plan(cv::Size from, cv::Size to);
     void run(const Plan& plan, const cv::Mat& src, cv::Mat& dst);
