@@ -14,7 +14,7 @@
 #   THREADS ("1 0")         loop.threads per mode: 1 = the VO single-threaded (one core's work), 0 = every core.
 #                           At fast pace neither is pinned: the capture thread decodes the next PNG meanwhile, work
 #                           a camera's frames do not need, and pinned to the VO's core it ran inside the VO's stage
-#                           times (KITTI, KLT: median 13.2 ms pinned, 10.6 ms not, same binary, eleventh session).
+#                           times (docs/decisions.md, "make bench: method").
 #                           The realtime runs with 1 are pinned to CPU 0 (taskset): the daemon on one core.
 #   THREADED_SCALES ("1 0.5")  the scales that also run in the modes other than 1 (the gain of threads shows
 #                           at the large scales; the small ones would only double the bench's time)
@@ -66,12 +66,10 @@ sequence_dir() { # name
 # metric scale. KITTI's
 # base is config/kitti.json (ORB with keyframe matching); KLT follows tracks, so it runs in feature_tracks mode there,
 # and on the images as they are: KITTI's are rectified, so the config's undistortion only resamples them to a centred
-# principal point. ORB's ATE on this clip happens to be best with it (0.043 m, 0.22 m without; nearby ORB settings
-# give 0.08 to 0.57 m either way); KLT, on the camera's own model, does better without it (0.052 against 0.071 m
-# in the ninth session, with 12 % fewer instructions per frame). KLT also keeps 1000 tracks instead of 1500: KITTI's
-# frames have half the pixels of the rover's 1280x720, so 1000 there are still denser than the rover's 1500 (at 1500
-# the grid's cells hold a track per 17x17 px), and the flow's work goes with the track count (callgrind, eleventh
-# session: 125 -> 99 million instructions per frame, ATE 0.024 -> 0.022 m; at 800: 89 million, 0.047 m).
+# principal point, which ORB's result on this clip happens to favour and KLT, on the camera's own model, does
+# better without. KLT also keeps 1000 tracks instead of 1500: KITTI's frames have half the pixels of the rover's
+# 1280x720, so 1000 there are still denser than the rover's 1500, and the flow's work goes with the track count.
+# The measurements behind both: docs/decisions.md, "make bench: method".
 write_config() { # sequence front_end scale threads file
     /usr/bin/python3 - "$@" "/kuupvo-bench-$$" <<'PY'
 import json, sys

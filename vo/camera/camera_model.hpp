@@ -42,7 +42,7 @@ private:
     double fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0;
     double k1_ = 0, k2_ = 0, p1_ = 0, p2_ = 0, k3_ = 0;
     /// All coefficients zero (rectified images, the virtual pinhole): distort() is the identity to the bit, and
-    /// project() skips it (its Jacobian was 0.65 % of a KITTI replay's samples).
+    /// project() skips it and its Jacobian.
     bool undistorted_ = false;
     double max_angle_ = 0;
     double max_radius_ = 0;  ///< tan(max_angle_): largest undistorted normalised radius

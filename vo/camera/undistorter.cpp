@@ -118,8 +118,8 @@ void Undistorter::remap(const cv::Mat& camera_image, cv::Mat& out, const cv::Rec
               cv::Scalar::all(0));
 }
 
-// cv::remap gathers each pixel's four neighbours through the table (KITTI: 18 of ORB's 205 million instructions a
-// frame); a uniform shift reads them from two rows in order, eight pixels to a vector.
+// cv::remap gathers each pixel's four neighbours through the table; a uniform shift reads them from two rows in
+// order, eight pixels to a vector.
 void Undistorter::shift(const UniformShift& shift, const cv::Mat& camera_image, cv::Mat& out) const {
     out.create(map_xy_.size(), CV_8UC1);
     const cv::Rect& in = shift.interior;

@@ -1,7 +1,7 @@
 #pragma once
 // cv::resize(src, dst, size, 0, 0, cv::INTER_LINEAR_EXACT) for 8-bit grey images, to the bit: the ORB front-end's
-// pyramid, each level from the one before (KITTI: 17 of the front-end's 85 million instructions a frame in
-// cv::resize). The result is a sum of exact integer products, the source pixels times 8-bit fixed-point weights per
+// pyramid, each level from the one before, a large share of the front-end's work in cv::resize. The result is a sum
+// of exact integer products, the source pixels times 8-bit fixed-point weights per
 // axis, rounded once; so the two passes may run in either order. Here the vertical one runs first, along whole rows
 // in vector lanes, and the horizontal one gathers its pairs from that row, four outputs to a dot product. The
 // weights are computed as OpenCV's are, in its software double precision (cv::softdouble), so that they are the

@@ -11,8 +11,8 @@ namespace {
 
 /// The keypoints' indices by falling response, equal responses by index (a stable sort's order), by a radix sort:
 /// each response's bits turned so that unsigned order is float order, then inverted, and sorted a byte at a time
-/// from the lowest, each pass stable. ORB on KITTI ranks 15 000 candidates a frame to keep 1500: a stable sort of
-/// indices through the keypoints took 0.8 ms of it, std::sort of (response, index) keys 0.4 ms.
+/// from the lowest, each pass stable. ORB ranks ten times its budget of candidates a frame (15 000 on KITTI), where a
+/// comparison sort through the keypoints is a visible part of the features stage (docs/decisions.md).
 void order_by_response(const std::vector<cv::KeyPoint>& keypoints, std::vector<int>& order) {
     const std::size_t n = keypoints.size();
     std::vector<std::uint32_t> keys(n), sorted_keys(n);

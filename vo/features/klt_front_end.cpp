@@ -82,8 +82,8 @@ public:
         try {
             // The points with a guess: a short search from it. The others, and those the short search lost (a guess
             // is wrong when the motion changes), the full search from their start; but not a point guessed outside
-            // the image, which has most likely left it (on KITTI the full search found 6 of 101 such points per
-            // frame, at a quarter of its cost).
+            // the image, which has most likely left it: the full search rarely finds one, at a large share of its
+            // cost.
             const cv::Rect2f inside = interior(current.size());
             const auto has_guess = [&](std::size_t i) { return guessed && is_finite(guesses[i]); };
             select(points, has_guess);

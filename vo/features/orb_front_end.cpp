@@ -6,9 +6,8 @@
 // ORB's (Rublee et al., 2011), with cv::ORB's numbers: FAST on each pyramid level, the budget split over the levels
 // in a geometric series, each level's candidates ranked by the Harris measure, orientation from the intensity
 // centroid. The corners, orientations and descriptors are cv::ORB's to the bit (a test compares them), so the
-// trajectories are too. The descriptors are cv::ORB's, computed on this pyramid. Callgrind, KITTI's 1226x370 with
-// config/kitti.json: 172 -> 123 million instructions per frame for the front-end, 85 since the description reuses the
-// pyramid and the Harris measure and orientation run in vector lanes.
+// trajectories are too. The descriptors are cv::ORB's, computed on this pyramid, so that it is built once a frame;
+// the Harris measure and the orientation run in vector lanes. (The measured gains: docs/decisions.md.)
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -34,9 +33,8 @@ namespace {
 /// from 3x3 Sobel derivatives (k = 0.04, as in ORB). Reads x - 4 .. x + 5 and y - 4 .. y + 4. The sums are integers
 /// and the measure is formed in single precision with ORB's normalisation, so that it ranks the corners exactly as
 /// cv::ORB does: the corners, and with them the whole trajectory, are the same as with cv::ORB's detection. The
-/// window's seven columns are lanes 0..6 of eight (the eighth is masked out). The scalar loop took 21 of the
-/// front-end's 107 million instructions a frame on KITTI (10 000 candidates); with the orientation's moments below
-/// also in lanes, the front-end fell to 85 million.
+/// window's seven columns are lanes 0..6 of eight (the eighth is masked out): the measure runs for every candidate
+/// FAST finds, ten times the budget, so its cost counts.
 float harris_measure(const cv::Mat& image, int x, int y) {
     constexpr int kBlock = 7, kHalf = kBlock / 2;
     constexpr float kK = 0.04f;
@@ -188,8 +186,8 @@ public:
 
 private:
     /// The descriptors of `out.keypoints`, level by level on the pyramid the corners were found on; the keypoints
-    /// ordered by level, as cv::ORB's compute() orders them. That would build the pyramid again (KITTI: 17 of the
-    /// front-end's 123 million instructions a frame). Given one level with its keypoints at the level's own
+    /// ordered by level, as cv::ORB's compute() orders them. That would build the pyramid again, work done already
+    /// for the corners. Given one level with its keypoints at the level's own
     /// positions (octave 0), it blurs the level and samples its pattern around cvRound(position), as it would on its
     /// own pyramid around cvRound(position / scale): the positions here are that same single-precision product, so
     /// the descriptors are the same to the bit.

@@ -40,8 +40,8 @@ double huber_weight(double squared_norm, double threshold) {
 }
 
 // The small products below are written out: inside the solver's loops GCC at -O2 no longer inlined Eigen's
-// expression templates for them (22 million calls of a block constructor on KITTI), and they cost more than all
-// the rest of the adjustment.
+// expression templates for them (a block constructor called for every product), and they cost more than all the
+// rest of the adjustment.
 
 /// a += w * J^T K, for two-row J and K.
 template <int N, int M>
@@ -404,8 +404,7 @@ Result<BundleAdjustmentReport> adjust_local_window(Map& map, const BundleAdjustm
         obs.free_camera = window.free_index[static_cast<std::size_t>(obs.camera)];
     }
     // The newest keyframe is on the path too: its pose was tracked against the window's points, so it carries
-    // their scale (leaving it out did worse: 24 short drives, worst 0.23 -> 0.52 % of the path; KITTI with ORB
-    // 0.045 -> 0.154 m).
+    // their scale (leaving it out did worse on the short drives and KITTI: docs/decisions.md).
     const double initial_length = config.hold_window_scale ? path_length(window.T_c_w, window, nullptr) : 0.0;
     WindowSolver solver(window, config, initial_length > 1e-9 ? initial_length : 0.0);
     report.iterations = solver.solve();

@@ -8,8 +8,8 @@
 // before, not only the two oldest ones' baseline.
 //
 // The solver is Levenberg-Marquardt with the points eliminated (Schur complement), written for this problem: a few
-// free cameras and a thousand points. Ceres 2.1 spent 100 million instructions on one such window of KITTI's (900
-// points, 2100 observations, 6 iterations), nearly all of them in its own machinery rather than the residuals.
+// free cameras and a thousand points. On windows of this size a general solver (Ceres) spent nearly all of its work
+// in its own machinery rather than the residuals (docs/decisions.md).
 //
 // At a keyframe, after adding its points:  auto report = adjust_local_window(map, config.ba, focal_px);
 // Observations that still err by more than vo.ba.outlier_px afterwards are removed from the map.

@@ -71,8 +71,8 @@ KUUPVO_WITH_POPCNT void nearest_rows(const std::uint64_t* query, int query_rows,
 #ifdef KUUPVO_X86_HAMMING_KERNELS
 // ORB's 32-byte descriptors against a whole frame's, several train rows per vector: the train rows in blocks of
 // eight, each block word by word (word w of its eight rows side by side), so that one query word meets eight rows'
-// words in one XOR. Per pair about 1.5 instructions with AVX-512's VPOPCNTQ, against the scalar loop's 15 (AVX2's
-// nibble table took 8, but ran only 6 % faster than the scalar loop on an Intel Xeon: left out). Only rows that come
+// words in one XOR, counted by AVX-512's VPOPCNTQ. (An AVX2 nibble-table kernel was measured too little faster than
+// the scalar loop to keep: docs/decisions.md.) Only rows that come
 // nearer than the second nearest so far go through offer(), in index order, so the results are the scalar loop's,
 // ties included.
 constexpr int kBlockRows = 8, kBlockWords = 4;

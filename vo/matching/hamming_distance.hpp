@@ -1,8 +1,9 @@
 #pragma once
 // Hamming distances between binary descriptors (ORB, BRISK, AKAZE's MLDB), with the CPU's population count.
-// OpenCV's cv::hal::normHamming costs about 80 instructions per 32-byte pair in Debian's build; the portable loop here
-// about 15, the AVX-512 kernel 1.5. Brute-force matching computes every pair of two frames' features
-// (1500 x 1500 on KITTI with ORB: 2.2 -> 0.8 ms a frame with AVX-512 on an Intel Xeon host).
+// OpenCV's cv::hal::normHamming is a function call per pair; the portable loop here counts packed 64-bit words with
+// the CPU's population count, and on x86-64 an AVX-512 kernel takes eight train rows at once. Brute-force matching
+// computes every pair of two frames' features (1500 x 1500 with ORB on KITTI), so the cost per pair is the
+// matcher's cost (figures: docs/decisions.md, "Hamming kernels").
 #include <climits>
 #include <cstdint>
 #include <vector>

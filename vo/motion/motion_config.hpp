@@ -76,9 +76,9 @@ struct PnpConfig {
     double huber_px = 1.0;            ///< Huber threshold of the refinement [px], (0, 100]
     double max_off_axis_deg = 75.0;   ///< bearings farther off the axis stay out of the RANSAC stage [deg], [1, 89]
     /// A prediction whose refined pose holds at least this share of the correspondences as inliers is taken without
-    /// RANSAC, [0.5, 1]; 1: only when every one is. At 0.95 RANSAC is skipped on most frames of the rendered drives
-    /// (their PnP instructions -70 %, the same ATE) and on few at KITTI, whose share is lower. At 0.9 ORB's ATE on
-    /// kitti-mini-straight went from 0.043 to 0.25 m: where a tenth of the pairs disagree, RANSAC's start can matter.
+    /// RANSAC, [0.5, 1]; 1: only when every one is. At 0.95 RANSAC is skipped on most frames of a slow drive, where
+    /// the prediction is good, and on few at KITTI, whose share is lower; below it, where a tenth of the pairs
+    /// disagree, RANSAC's start can matter (docs/decisions.md).
     double prior_min_inlier_ratio = 0.95;
 };
 

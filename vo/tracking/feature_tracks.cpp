@@ -61,8 +61,7 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
     // tracks, as it keeps each one for the next.
     // A track born in the last frame has no flow of its own yet: it starts from the median flow of the older
     // tracks in its cell, as nearby points move alike, and without a guess where there are too few of them. It
-    // spares most newborn tracks the search over every pyramid level (on KITTI 460 such searches per frame instead
-    // of 660, for 3 % more tracks continued).
+    // spares most newborn tracks the search over every pyramid level, and more of them continue.
     const cv::Point2f none(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN());
     const int cells_across = image.cols / kNeighbourCellPx + 1;
     median_flow_per_cell(cells_across * (image.rows / kNeighbourCellPx + 1), cells_across);
@@ -116,7 +115,7 @@ Status FeatureTracks::flow(const cv::Mat& image, int max_tracks, const std::vect
         features_found_ = static_cast<int>(found_.keypoints.size());
         // The grid's cap counts the tracks a cell already holds: the new corners go to the cells that lost theirs,
         // and a cell with little texture leaves its share of the budget unused instead of handing it to a crowded
-        // one (which only costs flow: at 1280x720 fisheye a third of it, where the sky fills the top cells).
+        // one (which only costs flow: much of it at 1280x720 with the fisheye, where the sky fills the top cells).
         const int cap = grid_.enabled ? grid_cell_cap(grid_, max_tracks) : max_tracks;
         tracks_in_cell_.assign(grid_.enabled ? static_cast<std::size_t>(grid_.cols * grid_.rows) : 1, 0);
         const auto cell_of_pixel = [&](const cv::Point2f& p) {
