@@ -65,8 +65,8 @@ bool FrameHandoff::stopped() const {
 // --- CaptureThread ------------------------------------------------------------------------------------------------
 
 CaptureThread::CaptureThread(std::unique_ptr<capture::FrameSource> source, ipc::FrameRingWriter& ring,
-                             FrameHandoff& handoff, Pace pace, Clock clock)
-    : source_(std::move(source)), ring_(ring), handoff_(handoff), pace_(pace), clock_(std::move(clock)) {
+                             FrameHandoff& handoff, Pace pace, Clock& clock)
+    : source_(std::move(source)), ring_(ring), handoff_(handoff), pace_(pace), clock_(clock) {
     thread_ = std::thread([this] { run(); });
 }
 
@@ -91,7 +91,7 @@ void CaptureThread::run() {
         if (*next == capture::NextFrame::end_of_stream) break;
         if (*next == capture::NextFrame::no_frame_yet) {
             ++state_.camera_waits;
-            ring_.heartbeat(clock_().ns);
+            ring_.heartbeat(clock_.now().ns);
             handoff_.publish(state_);
             continue;
         }
@@ -106,8 +106,8 @@ void CaptureThread::run() {
 
 bool CaptureThread::deliver(const Frame& frame) {
     if (pace_ == Pace::realtime) {
-        const Timestamp due = pacer_.due(frame.capture_time, clock_());
-        for (Timestamp now = clock_(); now < due; now = clock_()) {
+        const Timestamp due = pacer_.due(frame.capture_time, clock_.now());
+        for (Timestamp now = clock_.now(); now < due; now = clock_.now()) {
             ring_.heartbeat(now.ns);
             if (!handoff_.sleep_for(std::min(kHeartbeatInterval, std::chrono::nanoseconds(due.ns - now.ns))))
                 return false;
@@ -115,11 +115,11 @@ bool CaptureThread::deliver(const Frame& frame) {
     } else if (pace_ == Pace::fast) {
         while (!handoff_.wait_taken(state_.frames_written, kHeartbeatInterval)) {
             if (handoff_.stopped()) return false;
-            ring_.heartbeat(clock_().ns);
+            ring_.heartbeat(clock_.now().ns);
         }
     }
     // Pace::live: a camera's frame goes into the ring at once; the VO loop takes the newest and counts the rest.
-    if (auto written = ring_.write(frame, clock_().ns); !written) {
+    if (auto written = ring_.write(frame, clock_.now().ns); !written) {
         state_.end = make_error(source_->name() + ": " + written.message());
         return false;
     }

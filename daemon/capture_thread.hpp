@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "capture/frame_source.hpp"
+#include "common/clock.hpp"
 #include "common/result.hpp"
 #include "common/timestamp.hpp"
 #include "daemon/command_line.hpp"
@@ -68,11 +69,9 @@ private:
 
 class CaptureThread {
 public:
-    using Clock = std::function<Timestamp()>;
-
-    /// Starts the thread at once; `ring` and `handoff` must outlive it.
+    /// Starts the thread at once; `ring`, `handoff` and `clock` must outlive it.
     CaptureThread(std::unique_ptr<capture::FrameSource> source, ipc::FrameRingWriter& ring, FrameHandoff& handoff,
-                  Pace pace, Clock clock);
+                  Pace pace, Clock& clock);
     /// Stops (handoff.stop()) and joins.
     ~CaptureThread();
     CaptureThread(const CaptureThread&) = delete;
@@ -92,7 +91,7 @@ private:
     ipc::FrameRingWriter& ring_;
     FrameHandoff& handoff_;
     Pace pace_;
-    Clock clock_;
+    Clock& clock_;
     ReplayPacer pacer_;
     CaptureState state_;
     std::thread thread_;

@@ -1,28 +1,20 @@
 #pragma once
-// What the VO loop reports: each processed frame as a pose report (VO_POSE), and once per status period its health
-// as a status report (VO_STATUS) with a one-line summary that doubles as the sd_notify STATUS= line.
+// The pieces of the loop's status reports (loop_reporter.hpp): the daemon's state, the means over one status
+// period, and the one-line summary that VO_STATUS carries and that doubles as the sd_notify STATUS= line.
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include "capture/frame_source.hpp"
 #include "common/timestamp.hpp"
-#include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "daemon/lcm_messages.hpp"
 #include "vo/pipeline.hpp"
-#include "vo/scale/scale_estimator.hpp"
 
 namespace kuupvo::daemon {
 
-/// The pose message of one processed frame; `scale_is_metric` says whether its pose is in metres (the scale
-/// estimator is confident) or in the VO's own unit.
-ipc::PoseReport pose_report(const vo::Odometry& odometry, Timestamp publish_time, bool scale_is_metric = false);
-
-/// The estimator's scale and slip of the last frame as VO_STATUS carries them.
-ipc::ScaleStatus scale_status(const vo::MetricOdometry& metric);
-
 /// starting until the first frame is processed, camera_lost while a live source has no camera, otherwise the VO's
 /// tracking state of the last frame. The loop itself says stopping in its last report.
-ipc::DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, capture::CameraLink link);
+DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, capture::CameraLink link);
 
 /// The frames processed within one status period: the per-stage means VO_STATUS carries and the frame rate.
 class StatusPeriod {
@@ -34,7 +26,8 @@ public:
     void add_latency_ms(double ms);
     std::uint64_t frames() const { return frames_; }
     Timestamp start() const { return start_; }
-    ipc::StageTimesMs mean_stage_ms() const;
+    /// The mean of each stage over the period's frames [ms]; zeros for an empty period.
+    vo::StageTimes mean_stage_ms() const;
     /// Mean and largest latency of the period's frames [ms]; 0 for an empty period.
     double mean_latency_ms() const { return latency_count_ ? latency_sum_ms_ / static_cast<double>(latency_count_) : 0.0; }
     double max_latency_ms() const { return latency_max_ms_; }
@@ -46,7 +39,7 @@ public:
 private:
     Timestamp start_;
     std::uint64_t frames_ = 0;
-    double sum_ms_[5] = {0, 0, 0, 0, 0};  ///< preprocess, features, matching, motion, total
+    vo::StageTimes sum_ms_;
     std::uint64_t latency_count_ = 0;
     double latency_sum_ms_ = 0, latency_max_ms_ = 0;
 };
@@ -55,6 +48,6 @@ private:
 /// 262.5 ms; shedding 0",
 /// and once there is a scale "; scale 0.0408 m/unit +-0.9 % fused, metric", with ", held 3.2 s" through a turn or
 /// a stop and "; slipping 52 %" in a slip episode.
-std::string status_line(const ipc::StatusReport& report, double fps);
+std::string status_line(const kuupvo::status_t& status, double fps);
 
 }  // namespace kuupvo::daemon

@@ -45,22 +45,22 @@ SampleStats DurationStats::stats() const {
     return s;
 }
 
-void RunSummary::add(const vo::Odometry& odometry, const vo::StageTimes& times) {
+void RunSummary::add(const vo::Odometry& odometry) {
     ++frames_;
-    switch (odometry.state) {
+    // As the pose went out: a pose withheld for want of a first scale counts as initialising.
+    const vo::OutputPose out = vo::output_pose(odometry);
+    switch (out.state) {
         case vo::TrackingState::tracking: ++tracked_; break;
         case vo::TrackingState::lost: ++lost_; break;
         case vo::TrackingState::initialising: ++initialising_; break;
     }
-    if (odometry.has_pose) ++with_pose_;
+    if (out.has_pose) ++with_pose_;
     if (odometry.keyframe) {
         ++keyframes_;
         ++keyframes_by_rule_[static_cast<std::size_t>(odometry.keyframe_rule)];
     }
     resets_ = odometry.reset_counter;
-    const double values[5] = {times.preprocess_ms, times.features_ms, times.matching_ms, times.motion_ms,
-                              times.total_ms};
-    for (std::size_t i = 0; i < 5; ++i) stage_ms_[i].add(values[i]);
+    for (std::size_t i = 0; i < vo::kStageCount; ++i) stage_ms_[i].add(odometry.times.ms[i]);
 }
 
 void RunSummary::set_loop(const LoopCounters& counters, double budget_ms) {
@@ -136,10 +136,10 @@ std::string RunSummary::report() const {
         }
     }
     out << "  ms per frame      mean      std   median      p99\n";
-    for (std::size_t i = 0; i < 5; ++i) {
-        const SampleStats t = stage_stats(i);
-        std::snprintf(line, sizeof line, "    %-14s %7.2f %8.2f %8.2f %8.2f\n", kStageNames[i], t.mean, t.stddev,
-                      t.median, t.p99);
+    for (const vo::Stage stage : vo::kStages) {
+        const SampleStats t = stage_stats(stage);
+        std::snprintf(line, sizeof line, "    %-14s %7.2f %8.2f %8.2f %8.2f\n",
+                      std::string(vo::stage_name(stage)).c_str(), t.mean, t.stddev, t.median, t.p99);
         out << line;
     }
     const SampleStats latency = latency_stats();
@@ -185,7 +185,7 @@ nlohmann::ordered_json RunSummary::to_json() const {
     for (const auto& [rule, count] : keyframes_by_rule()) rules[rule] = count;
     j["tracking"]["keyframes_by_rule"] = rules;
     nlohmann::ordered_json stages;
-    for (std::size_t i = 0; i < 5; ++i) stages[kStageNames[i]] = stats_json(stage_stats(i));
+    for (const vo::Stage stage : vo::kStages) stages[std::string(vo::stage_name(stage))] = stats_json(stage_stats(stage));
     j["stage_ms"] = stages;
     j["latency_ms"] = stats_json(latency_stats());
     j["process"] = {{"wall_s", process_.wall_seconds},

@@ -15,7 +15,6 @@
 #include "daemon/frame_budget.hpp"
 #include "daemon/process_stats.hpp"
 #include "vo/pipeline.hpp"
-#include "vo/scale/scale_estimator.hpp"
 
 namespace kuupvo::daemon {
 
@@ -47,7 +46,7 @@ class RunSummary {
 public:
     /// One processed frame: its counts from `odometry`, its stage times from `times` (the odometry's, plus what the
     /// loop ran for it after its pose was out).
-    void add(const vo::Odometry& odometry, const vo::StageTimes& times);
+    void add(const vo::Odometry& odometry);
     /// The time from a frame's capture (live) or its entry into the frame ring (replay) to its pose's publication.
     void add_latency_ms(double ms) { latency_ms_.add(ms); }
     /// One of the frames added, tracked by the VO but its pose withheld until the scale's first measurement.
@@ -67,11 +66,9 @@ public:
     std::uint64_t with_pose() const { return with_pose_; }
     std::uint64_t keyframes() const { return keyframes_; }
     std::uint32_t resets() const { return resets_; }
-    /// One stage's times over all frames [ms]; stage is an index into kStageNames.
-    SampleStats stage_stats(std::size_t stage) const { return stage_ms_[stage].stats(); }
+    /// One stage's times over all frames [ms].
+    SampleStats stage_stats(vo::Stage stage) const { return stage_ms_[static_cast<std::size_t>(stage)].stats(); }
     SampleStats latency_stats() const { return latency_ms_.stats(); }
-
-    static constexpr const char* kStageNames[5] = {"preprocess", "features", "matching", "motion", "total"};
 
     /// A readable multi-line report.
     std::string report() const;
@@ -90,7 +87,7 @@ private:
     std::uint64_t awaiting_scale_ = 0;  ///< of the initialising frames, those tracked but awaiting the first scale
     std::uint32_t resets_ = 0;
     std::array<std::uint64_t, vo::kKeyframeRuleCount> keyframes_by_rule_{};  ///< indexed by vo::KeyframeRule
-    DurationStats stage_ms_[5];
+    std::array<DurationStats, vo::kStageCount> stage_ms_;
     DurationStats latency_ms_;
     ProcessTotals process_;
     std::optional<vo::MetricOdometry> scale_;

@@ -3,15 +3,16 @@
 namespace kuupvo::daemon {
 
 void TrajectoryRecorder::add(const vo::Odometry& odometry) {
-    if (odometry.has_pose) {
-        with_pose_.poses.push_back(odometry.T_w_c);
+    const vo::OutputPose out = vo::output_pose(odometry);
+    if (out.has_pose) {
+        with_pose_.poses.push_back(out.T_w_c);
         with_pose_.stamps.push_back(odometry.capture_time);
     }
     // KITTI lines pair with the dataset's frames by index, so every frame before this one that has no line yet
     // (dropped by the loop at realtime pace, or unreadable) repeats the last pose.
     const Pose last = all_.empty() ? Pose() : all_.poses.back();
     while (all_.size() < odometry.sequence) all_.poses.push_back(last);
-    all_.poses.push_back(odometry.has_pose ? odometry.T_w_c : last);
+    all_.poses.push_back(out.has_pose ? out.T_w_c : last);
 }
 
 Status TrajectoryRecorder::write(const std::string& file, TrajectoryFormat format) const {

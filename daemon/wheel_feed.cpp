@@ -53,14 +53,14 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
     return std::unique_ptr<WheelFeed>();
 }
 
-void RecordedWheelFeed::feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) {
-    while (next_ < samples_.size() && samples_[next_].time <= frame_time) estimator.add_wheel(samples_[next_++]);
+void RecordedWheelFeed::feed_until(Timestamp frame_time, vo::Pipeline& pipeline) {
+    while (next_ < samples_.size() && samples_[next_].time <= frame_time) pipeline.add_wheel(samples_[next_++]);
 }
 
-void LcmWheelFeed::feed_until(Timestamp, vo::ScaleEstimator& estimator) {
+void LcmWheelFeed::feed_until(Timestamp, vo::Pipeline& pipeline) {
     // Live readings are handed on as they arrived: a reading just after the frame is extrapolated back to it.
     subscriber_.poll();
-    for (const WheelOdometrySample& sample : subscriber_.take()) estimator.add_wheel(sample);
+    for (const WheelOdometrySample& sample : subscriber_.take()) pipeline.add_wheel(sample);
 }
 
 }  // namespace kuupvo::daemon

@@ -1,7 +1,7 @@
 #pragma once
 // Where kuupvod's wheel odometry comes from (the wheel_odometry block): the dataset's wheel_odometry.txt in replay
 // (capture/replay/wheel_odometry_file.hpp), or kuupvo.wheel_odometry_t on LCM. Before each frame the VO loop hands
-// the scale estimator every reading up to that frame's time.
+// the pipeline's scale stage every reading up to that frame's time.
 #include <array>
 #include <cstddef>
 #include <memory>
@@ -13,7 +13,7 @@
 #include "common/wheel_odometry.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
-#include "vo/scale/scale_estimator.hpp"
+#include "vo/pipeline.hpp"
 
 namespace kuupvo::daemon {
 
@@ -46,8 +46,8 @@ public:
                                                    ipc::LcmPublisher* lcm, const std::string& channel);
     virtual ~WheelFeed() = default;
 
-    /// Hands `estimator` the readings up to `frame_time` not handed yet.
-    virtual void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) = 0;
+    /// Hands the pipeline's scale stage the readings up to `frame_time` not handed yet.
+    virtual void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) = 0;
     /// For the log: where the readings come from.
     virtual std::string name() const = 0;
 };
@@ -57,7 +57,7 @@ class RecordedWheelFeed final : public WheelFeed {
 public:
     RecordedWheelFeed(std::string name, std::vector<WheelOdometrySample> samples)
         : name_(std::move(name)), samples_(std::move(samples)) {}
-    void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) override;
+    void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) override;
     std::string name() const override { return name_; }
 
 private:
@@ -70,7 +70,7 @@ private:
 class LcmWheelFeed final : public WheelFeed {
 public:
     LcmWheelFeed(lcm::LCM& lcm, const std::string& channel) : channel_(channel), subscriber_(lcm, channel) {}
-    void feed_until(Timestamp frame_time, vo::ScaleEstimator& estimator) override;
+    void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) override;
     std::string name() const override { return "LCM channel " + channel_; }
 
 private:

@@ -1,36 +1,19 @@
 #include "capture/live/reconnecting_source.hpp"
 
 #include <algorithm>
-#include <ctime>
 
 #include "common/log.hpp"
 
 namespace kuupvo::capture {
 
-Timestamp monotonic_now() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return Timestamp::from_ns(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec);
-}
-
-LiveClock LiveClock::monotonic() {
-    return LiveClock{monotonic_now, [](double seconds) {
-                         if (seconds <= 0) return;
-                         timespec ts{};
-                         ts.tv_sec = static_cast<time_t>(seconds);
-                         ts.tv_nsec = static_cast<long>((seconds - static_cast<double>(ts.tv_sec)) * 1e9);
-                         nanosleep(&ts, nullptr);  // an early wake-up (a signal) only shortens one wait
-                     }};
-}
-
 ReconnectingSource::ReconnectingSource(std::string name, const CaptureConfig& config, SessionOpener open,
-                                       LiveClock clock)
+                                       Clock& clock)
     : name_(std::move(name)),
       poll_timeout_ms_(config.poll_timeout_ms),
       stall_timeout_s_(config.stall_timeout_s),
       requested_fps_(config.fps),
       open_(std::move(open)),
-      clock_(std::move(clock)),
+      clock_(clock),
       backoff_(config.retry) {}
 
 void ReconnectingSource::lose(const std::string& why, Timestamp now) {
@@ -46,7 +29,7 @@ Result<NextFrame> ReconnectingSource::next(Frame& frame) {
     Timestamp now = clock_.now();
     if (!session_) {
         if (!backoff_.due(now)) {
-            clock_.sleep(std::min(seconds_between(backoff_.next_attempt(), now), poll_timeout_ms_ * 1e-3));
+            clock_.sleep_for(std::min(seconds_between(backoff_.next_attempt(), now), poll_timeout_ms_ * 1e-3));
             return NextFrame::no_frame_yet;
         }
         auto opened = open_();

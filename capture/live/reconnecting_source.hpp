@@ -11,6 +11,7 @@
 #include "capture/frame_source.hpp"
 #include "capture/live/capture_config.hpp"
 #include "capture/live/retry_backoff.hpp"
+#include "common/clock.hpp"
 
 namespace kuupvo::capture {
 
@@ -30,21 +31,13 @@ public:
 
 using SessionOpener = std::function<Result<std::unique_ptr<CameraSession>>()>;
 
-/// The clock and the sleep of the retry loop; the defaults are CLOCK_MONOTONIC and nanosleep, tests pass fakes.
-struct LiveClock {
-    std::function<Timestamp()> now;
-    std::function<void(double seconds)> sleep;
-    static LiveClock monotonic();
-};
-
-/// CLOCK_MONOTONIC now, the clock of live frames.
-Timestamp monotonic_now();
-
 class ReconnectingSource final : public FrameSource {
 public:
     /// Does not open the camera yet: the first next() does, so a missing camera at start is retried like a lost one.
+    /// `clock` times the retry loop and its sleeps (CLOCK_MONOTONIC by default; tests pass a fake); it must
+    /// outlive the source.
     ReconnectingSource(std::string name, const CaptureConfig& config, SessionOpener open,
-                       LiveClock clock = LiveClock::monotonic());
+                       Clock& clock = monotonic_clock());
 
     Result<NextFrame> next(Frame& frame) override;
     const std::string& name() const override { return name_; }
@@ -63,7 +56,7 @@ private:
     double stall_timeout_s_;
     double requested_fps_;
     SessionOpener open_;
-    LiveClock clock_;
+    Clock& clock_;
     RetryBackoff backoff_;
     std::unique_ptr<CameraSession> session_;
     CameraLinkStatus status_{CameraLink::waiting, "not opened yet"};

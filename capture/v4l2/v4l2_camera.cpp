@@ -303,7 +303,7 @@ Result<bool> V4l2Session::wait_frame(int timeout_ms, Frame& frame, FrameSourceCo
             log::warn(kLog, device_ + ": the driver's timestamps are not CLOCK_MONOTONIC; using the dequeue time");
             warned_clock_ = true;
         }
-        frame.capture_time = monotonic_now();
+        frame.capture_time = monotonic_clock().now();
     }
     if (auto status = requeue(newest->index); !status) return status.error();
     if (!converted) {

@@ -1,10 +1,10 @@
 #pragma once
 // Publishes kuupvod's poses and health on LCM: kuupvo.pose_t on lcm.channels.pose (VO_POSE), kuupvo.status_t on
 // lcm.channels.status (VO_STATUS) and, when lcm.bot_core_pose is on, the pose again as libbot's bot_core.pose_t on
-// lcm.channels.bot_core_pose. The inputs are plain structs (ipc/ knows nothing of vo/); the daemon fills them.
+// lcm.channels.bot_core_pose. The daemon makes the messages (daemon/lcm_messages.hpp); ipc/ knows nothing of vo/.
 //
 //   auto publisher = LcmPublisher::create(config.lcm);      // the URL: config, else $LCM_DEFAULT_URL, else default
-//   publisher->publish_pose(report);
+//   publisher->publish_pose(message);
 //
 // Only the LCM 1.3.1 API is used (the rover has 1.3.1).
 #include <array>
@@ -20,9 +20,7 @@
 #include <kuupvo/status_t.hpp>
 
 #include "common/config/schema.hpp"
-#include "common/pose.hpp"
 #include "common/result.hpp"
-#include "common/timestamp.hpp"
 
 namespace kuupvo::ipc {
 
@@ -84,97 +82,9 @@ void describe(V& v, LcmConfig& c) {
 /// The URL to open: the configured one, else $LCM_DEFAULT_URL, else kDefaultLcmUrl.
 std::string resolve_lcm_url(const std::string& configured);
 
-/// Values match kuupvo.pose_t's STATE_ constants.
-enum class TrackingState : std::int8_t { initialising = 0, tracking = 1, lost = 2 };
-
-struct PoseReport {
-    Timestamp capture_time;              ///< the frame's exposure time
-    Timestamp publish_time;              ///< CLOCK_MONOTONIC at publication
-    std::int64_t frame_sequence = 0;     ///< the frame's sequence number at its source
-    Pose T_w_c;                          ///< camera-to-world, world = first camera frame [m or VO units]
-    TrackingState tracking_state = TrackingState::initialising;
-    bool scale_is_metric = false;
-    int reset_counter = 0;
-    bool is_keyframe = false;
-    int inlier_count = 0;
-    float quality = 0;                   ///< 0 .. 1
-};
-
-/// Values match kuupvo.status_t's STATE_ constants.
-enum class DaemonState : std::int8_t {
-    starting = 0, initialising = 1, tracking = 2, lost = 3, camera_lost = 4, stopping = 5
-};
-
-/// Mean time per processed frame of each pipeline stage over the last status period [ms].
-struct StageTimesMs {
-    float preprocess = 0;
-    float features = 0;
-    float matching = 0;
-    float motion = 0;
-    float total = 0;
-};
-
-/// Values match kuupvo.status_t's SCALE_SOURCE_ constants.
-enum class ScaleSource : std::int8_t { none = 0, camera_height = 1, wheels = 2, fused = 3 };
-
-/// The metric scale and wheel slip of the last processed frame, as VO_STATUS carries them.
-struct ScaleStatus {
-    bool scale_is_metric = false;
-    double metres_per_vo_unit = 1;       ///< [m per VO unit]
-    float relative_sigma = 1e30f;        ///< 1-sigma, relative; 1e30 while unknown
-    ScaleSource source = ScaleSource::none;
-    int height_measurements = 0;
-    int wheel_measurements = 0;
-    float held_s = 0;                    ///< capture time since the last measuring keyframe [s]
-    bool slip_known = false;
-    float slip_ratio = 0;                ///< 0 .. 1
-    bool slipping = false;
-};
-
-struct StatusReport {
-    Timestamp publish_time;              ///< CLOCK_MONOTONIC at publication
-    DaemonState state = DaemonState::starting;
-    std::int64_t frames_captured = 0;
-    std::int64_t frames_processed = 0;
-    std::int64_t frames_dropped = 0;
-    std::int64_t overruns = 0;
-    float loop_budget_ms = 0;
-    StageTimesMs stage_ms;
-    int feature_count = 0;
-    int inlier_count = 0;
-    std::int64_t keyframes = 0;
-    std::string last_keyframe_rule;
-    int load_shedding_level = 0;
-    float cpu_percent = 0;               ///< % of one core
-    std::int64_t rss_bytes = 0;
-    std::string message;
-    ScaleStatus scale;                   ///< the defaults while vo.scale is off
-    float latency_mean_ms = 0;           ///< frame to pose publication over the period (status_t)
-    float latency_max_ms = 0;
-};
-
-/// Wheel slip for one processed frame (kuupvo.slip_t's fields).
-struct SlipReport {
-    Timestamp capture_time;
-    Timestamp publish_time;
-    std::int64_t frame_sequence = 0;
-    bool known = false;
-    float slip_ratio = 0;            ///< 0 .. 1
-    bool slipping = false;
-    float wheel_distance_m = 0;
-    float visual_distance_m = 0;
-    float window_s = 0;
-    bool scale_is_metric = false;
-    double metres_per_vo_unit = 1;
-    float scale_relative_sigma = 0;
-};
-
-kuupvo::pose_t to_lcm(const PoseReport& report);
-kuupvo::slip_t to_lcm(const SlipReport& report);
 /// bot_core.pose_t has no field for the VO's state; velocity, rotation rate and acceleration are not estimated and
 /// stay zero. utime is the capture time.
-bot_core::pose_t to_bot_core(const PoseReport& report);
-kuupvo::status_t to_lcm(const StatusReport& report);
+bot_core::pose_t to_bot_core(const kuupvo::pose_t& pose);
 
 class LcmPublisher {
 public:
@@ -182,9 +92,9 @@ public:
     static Result<std::unique_ptr<LcmPublisher>> create(const LcmConfig& config);
 
     /// Publishes the pose, and its bot_core.pose_t copy when configured.
-    Status publish_pose(const PoseReport& report);
-    Status publish_status(const StatusReport& report);
-    Status publish_slip(const SlipReport& report);
+    Status publish_pose(const kuupvo::pose_t& pose);
+    Status publish_status(const kuupvo::status_t& status);
+    Status publish_slip(const kuupvo::slip_t& slip);
 
     const std::string& url() const { return url_; }
     /// The LCM instance, for a subscriber in the same process (with memq:// it is the only way to receive).

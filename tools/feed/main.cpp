@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "capture/live/reconnecting_source.hpp"
 #include "capture/replay/open_replay.hpp"
+#include "common/clock.hpp"
 #include "common/command_line_tool.hpp"
 #include "common/log.hpp"
 #include "tools/feed/v4l2_output.hpp"
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
             }
             output = std::move(*opened);
             first_stamp = frame.capture_time;
-            origin = capture::monotonic_now();
+            origin = kuupvo::monotonic_clock().now();
         }
         if (!sleep_until(Timestamp::from_ns(origin->ns + (frame.capture_time.ns - first_stamp->ns)))) break;
         if (auto sent = output->write(frame.image); !sent) {
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
         }
         ++written;
         if (log_file) {
-            std::fprintf(log_file, "%lld %.9f %lld\n", static_cast<long long>(capture::monotonic_now().ns),
+            std::fprintf(log_file, "%lld %.9f %lld\n", static_cast<long long>(kuupvo::monotonic_clock().now().ns),
                          frame.capture_time.seconds(), index);
             std::fflush(log_file);  // a feeder that is killed leaves every line it wrote
         }

@@ -18,9 +18,11 @@ std::string_view rule_name(KeyframeRule rule) {
     return "?";
 }
 
-KeyframePolicy::KeyframePolicy(const KeyframeConfig& config) : config_(config) {}
+KeyframePolicy::KeyframePolicy(const KeyframeConfig& config, bool peak_share_rule)
+    : config_(config), peak_share_rule_(peak_share_rule) {}
 
 void KeyframePolicy::reset() {
+    peak_inliers_ = 0;
     frames_since_keyframe_ = 0;
     failed_frames_ = 0;
     translation_count_ = 0;
@@ -47,6 +49,20 @@ void KeyframePolicy::remember_translation(double translation) {
 }
 
 KeyframeDecision KeyframePolicy::decide(const KeyframeEvidence& e) {
+    KeyframeDecision decision = decide_by_rules(e);
+    if (!e.translated) return decision;
+    peak_inliers_ = std::max(peak_inliers_, e.inlier_matches);
+    const bool map_thinned = e.inlier_matches < config_.below_inliers ||
+                             (peak_share_rule_ && e.inlier_matches < config_.below_peak_share * peak_inliers_);
+    if (!decision.new_keyframe && !decision.reset && map_thinned) {
+        // Not a fire(): the track length keeps counting until the keyframe is made.
+        decision.new_keyframe = true;
+        decision.rule = KeyframeRule::match_ratio;
+    }
+    return decision;
+}
+
+KeyframeDecision KeyframePolicy::decide_by_rules(const KeyframeEvidence& e) {
     ++frames_since_keyframe_;
 
     // Firewalls first: they override an ordinary keyframe.

@@ -5,13 +5,18 @@
 //                      matching     more than vo.keyframe.max_failed_frames frames in a row had too few matches
 //   keyframe:          median_distance  median pixel distance of the matches to the keyframe exceeds a threshold
 //                                       (by default with the rotation since the keyframe taken out: the parallax)
-//                      match_ratio      inlier matches / all matches fell below a threshold
+//                      match_ratio      inlier matches / all matches fell below a threshold; or, for a frame
+//                                       with a measured translation, its pose's inliers fell below
+//                                       vo.keyframe.below_inliers or (feature tracks) below below_peak_share of
+//                                       the most since the last keyframe: the map thins out, and new points must
+//                                       be triangulated before it runs out
 //                      scale_error      this frame's translation exceeds the recent mean by a factor
 //                      track_length     too many frames since the keyframe
 // The decision names the rule that fired, for the Odometry output.
 //
 // Per frame:  const KeyframeDecision d = policy.decide(evidence);  after acting on it the policy is already updated
-// (a keyframe resets the track length, a reset also the failure counter and the translation history).
+// (a keyframe resets the track length, a reset also the failure counter and the translation history); when the
+// pipeline then makes the keyframe, policy.keyframe_made() starts the inlier peak anew.
 #include <array>
 #include <cstddef>
 #include <string_view>
@@ -35,6 +40,15 @@ struct KeyframeConfig {
     double firewall_rotation_deg = 25.0;  ///< reset when a motion estimate rotates more than this [deg], (0, 180]
     int min_matches = 30;                 ///< fewer matches than this is a failed frame, [0, 100000]
     int max_failed_frames = 5;            ///< reset when more failed frames than this come in a row, [0, 100000]
+    /// A frame with a measured translation whose pose has fewer inliers than this becomes a keyframe (reported as
+    /// the match_ratio rule), so that new points are triangulated before the map runs out under fast motion,
+    /// [0, 100000]; 0 disables it.
+    int below_inliers = 100;
+    /// feature_tracks: a frame with a measured translation whose pose's inliers fell below this share of the most
+    /// any frame had since the last keyframe becomes a keyframe (reported as the match_ratio rule), [0, 1]; 0
+    /// disables it. The thesis's median pixel distance misses the moment on a slow forward drive: the tracks that
+    /// moved far leave the image, and the median over the ones left stays low while the map thins out.
+    double below_peak_share = 0.4;
 };
 
 template <class V>
@@ -48,6 +62,8 @@ void describe(V& v, KeyframeConfig& c) {
     v.field("firewall_rotation_deg", c.firewall_rotation_deg, config::Range<double>{1e-3, 180.0});
     v.field("min_matches", c.min_matches, config::Range<int>{0, 100000});
     v.field("max_failed_frames", c.max_failed_frames, config::Range<int>{0, 100000});
+    v.field("below_inliers", c.below_inliers, config::Range<int>{0, 100000});
+    v.field("below_peak_share", c.below_peak_share, config::Range<double>{0.0, 1.0});
 }
 
 enum class KeyframeRule {
@@ -73,6 +89,7 @@ struct KeyframeEvidence {
     bool motion_valid = false;          ///< a motion estimate exists for this frame (the fields below are set)
     double rotation_deg = 0;            ///< rotation angle of the last motion estimate [deg]
     double translation = 0;             ///< translation length of this frame's motion from the last frame [map units]
+    bool translated = false;            ///< the pose has a measured translation (not rotation-only)
 };
 
 struct KeyframeDecision {
@@ -83,9 +100,12 @@ struct KeyframeDecision {
 
 class KeyframePolicy {
 public:
-    explicit KeyframePolicy(const KeyframeConfig& config);
+    /// `peak_share_rule`: vo.keyframe.below_peak_share applies (the association's rules say so).
+    KeyframePolicy(const KeyframeConfig& config, bool peak_share_rule);
 
     KeyframeDecision decide(const KeyframeEvidence& evidence);
+    /// The pipeline made the frame a keyframe: the inlier peak starts anew.
+    void keyframe_made() { peak_inliers_ = 0; }
     /// Forgets the history, as at start-up.
     void reset();
 
@@ -93,10 +113,14 @@ public:
     int failed_frames() const { return failed_frames_; }
 
 private:
+    /// The thesis's rules and the firewalls, in their order.
+    KeyframeDecision decide_by_rules(const KeyframeEvidence& evidence);
     KeyframeDecision fire(KeyframeRule rule);
     void remember_translation(double translation);
 
     KeyframeConfig config_;
+    bool peak_share_rule_;
+    int peak_inliers_ = 0;  // the most pose inliers of a translated frame since the last keyframe
     int frames_since_keyframe_ = 0;
     int failed_frames_ = 0;
     std::array<double, 1000> translations_{};  // ring of the last scale_history translations (1000 is the key's maximum)

@@ -7,6 +7,7 @@
 // At a keyframe:  id = map.add_keyframe(T_w_c);  p = map.add_point(p_w);  map.add_observation(p, id, bearing);
 // Per frame, tracking reads map.points() (or the ids it kept from the last frame) and map.point(id).
 #include <cstdint>
+#include <limits>
 #include <deque>
 #include <unordered_map>
 #include <vector>
@@ -19,6 +20,8 @@ namespace kuupvo::vo {
 
 using KeyframeId = std::uint64_t;
 using PointId = std::uint64_t;
+/// No map point: a feature or track without one.
+inline constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
 
 struct Observation {
     KeyframeId keyframe = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// What both odometries keep of the motion so far, and the small rules they share: the constant-velocity
+// What the pipeline keeps of the motion so far, and small rules of its own: the constant-velocity
 // prediction, the recent speed that sets the scale after a firewall reset, the share of the feature budget a
 // load-shedding level leaves, the quality figure of a pose, and what every frame's result gets at its end.
 #include <cstdint>

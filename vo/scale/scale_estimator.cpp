@@ -175,6 +175,7 @@ const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {
         if (slip.slipping || (slip.known && slip.ratio > config_.slip.clear_ratio)) slip_since_keyframe_ = true;
     }
     out_.slip = slip_.estimate();
+    out_.has_wheel_data = !wheels_.empty();
     Timestamp oldest = slip_.oldest_needed(odometry.capture_time);
     if (!keyframes_.empty()) oldest = std::min(oldest, keyframes_.front().time);
     wheels_.forget_before(oldest);

@@ -30,8 +30,6 @@
 
 namespace kuupvo::vo {
 
-inline constexpr PointId kNoPoint = std::numeric_limits<PointId>::max();
-
 struct Track {
     cv::Point2f pixel;                 ///< in the newest frame
     cv::Point2f flow;                  ///< its move into the newest frame [px]; zero in the frame it was born

@@ -1,0 +1,240 @@
+#include "daemon/kuupvod.hpp"
+
+#include <chrono>
+#include <csignal>
+
+#include <opencv2/core/utility.hpp>
+
+#include "capture/live/open_live_source.hpp"
+#include "capture/replay/open_replay.hpp"
+#include "common/log.hpp"
+#include "common/progress_bar.hpp"
+#include "daemon/capture_thread.hpp"
+#include "daemon/config_reload.hpp"
+#include "daemon/loop_reporter.hpp"
+#include "daemon/process_stats.hpp"
+#include "daemon/signals.hpp"
+#include "daemon/systemd_notify.hpp"
+#include "daemon/vo_loop.hpp"
+
+namespace kuupvo::daemon {
+
+namespace {
+constexpr const char* kLog = "kuupvod";
+/// Longest the loop waits for a frame before it looks at signals, the status period and the watchdog again.
+constexpr std::chrono::milliseconds kIdleWait{20};
+/// A ring whose writer has shown no sign of life for this long is free to take over.
+constexpr std::int64_t kRingWriterTimeoutNs = 1'000'000'000;
+
+std::string joined(const std::vector<std::string>& items) {
+    std::string out;
+    for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+    return out;
+}
+
+/// The camera of the capture block. It is not opened here: the source opens it in the capture thread and retries
+/// while it is missing, so a camera that is absent at start is reported like a lost one.
+Result<std::unique_ptr<capture::FrameSource>> open_camera(const KuupvodConfig& config) {
+    const capture::CaptureConfig& capture = config.capture;
+    if (capture.kind == capture::CaptureKind::replay) {
+        return make_error("capture.kind is replay: give --replay PATH to replay a dataset, or set capture.kind to "
+                          "v4l2 or libcamera to run a camera");
+    }
+    // The calibration belongs to one camera mode (config/README.md: IMX219-160 modes).
+    if (capture.width != config.camera.width || capture.height != config.camera.height) {
+        return make_error(log::str("capture.width x capture.height (", capture.width, "x", capture.height,
+                                   ") differs from camera.width x camera.height (", config.camera.width, "x",
+                                   config.camera.height, "): the calibration must be of the mode the camera runs"));
+    }
+    return capture::open_live_source(capture);
+}
+
+/// Another live writer of the same ring (a second kuupvod) would interleave its frames with ours.
+Status check_ring_unclaimed(const std::string& name, Timestamp now) {
+    auto reader = ipc::FrameRingReader::open(name);
+    if (reader && (*reader)->writer_alive(now.ns, kRingWriterTimeoutNs)) {
+        return make_error("frame_ring.name: " + name + " is being written by another running process (another "
+                          "kuupvod?): stop it, or give this one a frame_ring.name of its own");
+    }
+    return {};
+}
+
+/// A slot holds one image of the calibration's size: grey (a camera is always converted to grey), or BGR when a
+/// replay keeps colour.
+std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const KuupvodConfig& config, Pace pace) {
+    const std::uint64_t channels = pace == Pace::live || config.replay.colour_to_grey ? 1 : 3;
+    return static_cast<std::uint64_t>(calibration.width) * static_cast<std::uint64_t>(calibration.height) * channels;
+}
+
+/// loop.threads for OpenCV's parallel loops; OpenCV's own "default" is a negative count (its 0 means sequential
+/// with some backends only).
+void use_opencv_threads(int threads) {
+    cv::setNumThreads(threads == 0 ? -1 : threads);
+    log::info(kLog, log::str("OpenCV's parallel loops use ", cv::getNumThreads(), " thread(s) (loop.threads ", threads,
+                             ")"));
+}
+
+void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLoop& loop, LoopReporter& reporter) {
+    const std::string& file = command_line.config_file;
+    if (file.empty()) {
+        log::warn(kLog, "SIGHUP: there is no --config file to reload (running on the built-in defaults)");
+        return;
+    }
+    auto fresh = load_config(file);
+    if (!fresh) {
+        log::error(kLog, "SIGHUP: " + fresh.message() + "\nkeeping the running config");
+        return;
+    }
+    apply_overrides(command_line, *fresh);
+    const ConfigChanges changes = compare_configs(running, *fresh);
+    if (changes.empty()) {
+        log::info(kLog, "SIGHUP: " + file + " holds the running config: nothing to change");
+        return;
+    }
+    if (auto applied = loop.apply(fresh->loop); !applied) {
+        log::error(kLog, "SIGHUP: " + applied.message() + "; keeping the running config");
+        return;
+    }
+    reporter.set_status_hz(fresh->lcm.status_hz);
+    log::info(kLog, "SIGHUP: reloaded " + file +
+                        (changes.live.empty() ? "" : "; applied now: " + joined(changes.live)) +
+                        (changes.need_restart.empty() ? ""
+                                                      : "; these take effect only after a restart: " +
+                                                            joined(changes.need_restart)));
+    log::set_level(fresh->log.level);
+    if (fresh->loop.threads != running.loop.threads) use_opencv_threads(fresh->loop.threads);
+    running = with_live_part(running, *fresh);
+}
+}  // namespace
+
+Result<std::unique_ptr<Kuupvod>> Kuupvod::create(KuupvodConfig config, const CommandLine& command_line,
+                                                 Clock& clock) {
+    std::unique_ptr<Kuupvod> daemon(new Kuupvod(std::move(config), command_line, clock));
+    if (auto opened = daemon->open_source(); !opened) return opened.error();
+    if (auto opened = daemon->open_outputs(); !opened) return opened.error();
+    return daemon;
+}
+
+Status Kuupvod::open_source() {
+    auto source = command_line_.replay_path.empty() ? open_camera(config_)
+                                                    : capture::open_replay(command_line_.replay_path, config_.replay);
+    if (!source) return source.error();
+    source_ = std::move(*source);
+    calibration_ = config_.camera;
+    if (auto own = source_->calibration()) {
+        calibration_ = *own;
+        log::info(kLog, "using the calibration that comes with " + source_->name());
+    } else if (!config_.camera.calibrated) {
+        log::warn(kLog, "the camera block holds placeholder intrinsics (camera.calibrated is false): poses will be "
+                        "wrong until the camera is calibrated");
+    }
+    auto pipeline = vo::Pipeline::create(calibration_, config_.vo, clock_);
+    if (!pipeline) return pipeline.error();
+    pipeline_ = std::move(*pipeline);
+    // Where frames come at their own pace, a keyframe's bundle adjustment waits until its pose is out; at fast pace
+    // nothing waits for a pose, and the keyframe's pose and points are then the adjusted ones.
+    pipeline_->defer_map_refinement(command_line_.pace != Pace::fast);
+    return {};
+}
+
+Status Kuupvod::open_outputs() {
+    auto budget = FrameBudget::create(config_.loop, source_->nominal_fps().value_or(0.0));
+    if (!budget) return budget.error();
+    budget_.emplace(std::move(*budget));
+
+    if (config_.lcm.enabled) {
+        auto opened = ipc::LcmPublisher::create(config_.lcm);
+        if (!opened) {
+            return make_error(opened.message() +
+                              (command_line_.lcm_url.empty() ? std::string() : " (given with --lcm-url)"));
+        }
+        lcm_ = std::move(*opened);
+        log::info(kLog, "publishing on LCM at " + lcm_->url() + ": " + config_.lcm.channels.pose + ", " +
+                            config_.lcm.channels.status +
+                            (config_.lcm.bot_core_pose ? ", " + config_.lcm.channels.bot_core_pose : ""));
+    } else {
+        log::info(kLog, "LCM is off (lcm.enabled is false)");
+    }
+
+    // LCM first: a daemon that cannot publish fails before it touches the ring.
+    if (auto unclaimed = check_ring_unclaimed(config_.frame_ring.name, clock_.now()); !unclaimed) return unclaimed;
+    const ipc::FrameRingOptions ring_options{config_.frame_ring.name,
+                                             static_cast<std::uint32_t>(config_.frame_ring.slots),
+                                             slot_payload_bytes(calibration_, config_, command_line_.pace)};
+    auto writer = ipc::FrameRingWriter::create(ring_options, clock_.now().ns);
+    if (!writer) return writer.error();
+    ring_writer_ = std::move(*writer);
+    auto reader = ipc::FrameRingReader::open(ring_options.name);
+    if (!reader) return reader.error();
+    ring_reader_ = std::move(*reader);
+
+    if (config_.vo.scale.enabled) {
+        auto feed = WheelFeed::open(config_.wheel_odometry, command_line_.replay_path, lcm_.get(),
+                                    config_.lcm.channels.wheel_odometry);
+        if (!feed) return feed.error();
+        wheels_ = std::move(*feed);
+        log::info(kLog, "metric scale from the camera height (" + std::to_string(config_.vo.scale.camera_height_m) +
+                            " m)" + (wheels_ ? " and wheel odometry from " + wheels_->name() : " alone: no wheel odometry"));
+    }
+    return {};
+}
+
+RunResults Kuupvod::run() {
+    RunResults results;
+    SystemdNotifier notifier = SystemdNotifier::from_environment();
+    const std::string source_name = source_->name();
+    const std::uint64_t total_frames = source_->frame_count().value_or(0);
+    use_opencv_threads(config_.loop.threads);
+
+    LoopReporter reporter(notifier, lcm_.get(), results.summary, *budget_, config_.lcm.status_hz, clock_.now());
+    VoLoop loop(*ring_reader_, *pipeline_, *budget_, VoLoopSinks{lcm_.get(), results.trajectory, results.summary,
+                                                                 reporter},
+                clock_, wheels_.get(), config_.vo.scale.slip.window_s,
+                command_line_.pace == Pace::live ? LatencyOrigin::capture_time : LatencyOrigin::ring_write);
+    static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
+    log::info(kLog, log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)],
+                             " through the frame ring ", config_.frame_ring.name, "; budget ", budget_->budget_ms(),
+                             " ms per frame"));
+
+    FrameHandoff handoff;
+    ProgressBar progress("frames", command_line_.progress);
+    // The run's CPU and wall time count from here: opening the source and building the pipeline are not the loop's.
+    const Timestamp loop_started = clock_.now();
+    const double cpu_seconds_at_start = process_cpu_seconds();
+    CaptureThread capture(std::move(source_), *ring_writer_, handoff, command_line_.pace, clock_);
+    while (true) {
+        const SignalRequests signals = take_pending_signals();
+        if (signals.statistics) log::info(kLog, reporter.statistics(clock_.now()));
+        if (signals.reload) reload_config(command_line_, config_, loop, reporter);
+        if (signals.stop) {
+            log::info(kLog, std::string(signals.stop_signal == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping");
+            break;
+        }
+        // Read before the ring: when the capture thread had finished by now, every frame it wrote is in the ring.
+        const CaptureState capture_state = handoff.state();
+        loop.update_capture(capture_state);
+        const bool processed = loop.process_newest();
+        if (processed) handoff.taken(loop.frames_consumed());
+        reporter.tick(clock_.now());
+        progress.update(static_cast<std::uint64_t>(budget_->counters().captured), total_frames);
+        if (!processed) {
+            if (capture_state.finished) break;
+            handoff.wait_written(loop.frames_consumed(), kIdleWait);
+        }
+    }
+
+    reporter.finish(clock_.now());
+    handoff.stop();
+    capture.join();
+    progress.finish();
+    RunSummary& summary = results.summary;
+    summary.set_source(capture.source().name(), capture.source().counters());
+    summary.set_loop(budget_->counters(), budget_->budget_ms());
+    if (config_.vo.scale.enabled) summary.set_scale(reporter.last_scale(), wheels_ ? wheels_->name() : std::string());
+    summary.set_process({seconds_between(clock_.now(), loop_started), process_cpu_seconds() - cpu_seconds_at_start,
+                         process_peak_rss_bytes()});
+    results.end = handoff.state().end;
+    return results;
+}
+
+}  // namespace kuupvo::daemon

@@ -1,0 +1,66 @@
+#pragma once
+// kuupvod assembled in one place (DESIGN.md: data flow). Kuupvod::create opens everything a run needs: the frame
+// source (a replayed dataset, or the capture block's camera), the pipeline, LCM, the frame ring and the wheel
+// odometry feed. run() then lets the capture thread write every frame of the source into the ring while the VO loop
+// (this thread) takes the newest, runs the pipeline within its budget and publishes on LCM, systemd hears
+// READY/STATUS/WATCHDOG/STOPPING, and signals are taken between frames: SIGTERM/SIGINT stop, SIGHUP reloads the
+// config, SIGUSR1 logs statistics.
+//
+//     daemon::claim_daemon_signals();                        // before any thread starts
+//     auto daemon = daemon::Kuupvod::create(config, command_line, monotonic_clock());
+//     daemon::RunResults results = (*daemon)->run();
+#include <memory>
+
+#include "capture/frame_source.hpp"
+#include "common/camera_calibration.hpp"
+#include "common/clock.hpp"
+#include "common/result.hpp"
+#include "daemon/command_line.hpp"
+#include "daemon/frame_budget.hpp"
+#include "daemon/kuupvod_config.hpp"
+#include "daemon/run_summary.hpp"
+#include "daemon/trajectory_recorder.hpp"
+#include "daemon/wheel_feed.hpp"
+#include "ipc/frame_ring/frame_ring.hpp"
+#include "ipc/lcm_publisher/lcm_publisher.hpp"
+#include "vo/pipeline.hpp"
+
+namespace kuupvo::daemon {
+
+/// What a run leaves: every processed frame's pose and the summary, also when the run ended with an error.
+struct RunResults {
+    Status end;  ///< the source or ring error that ended the run; a stop by signal or the source's end is ok
+    TrajectoryRecorder trajectory;
+    RunSummary summary;
+};
+
+class Kuupvod {
+public:
+    /// `config` with the command line's overrides applied. Fails, naming the part, when the source, the
+    /// calibration, the pipeline, the loop block, LCM, the ring (another live process writes it: nothing of it is
+    /// touched) or the wheel feed cannot be had. `clock` must outlive the daemon.
+    static Result<std::unique_ptr<Kuupvod>> create(KuupvodConfig config, const CommandLine& command_line, Clock& clock);
+
+    /// Runs until the source ends or fails, or SIGTERM/SIGINT arrives.
+    RunResults run();
+
+private:
+    Kuupvod(KuupvodConfig config, CommandLine command_line, Clock& clock)
+        : config_(std::move(config)), command_line_(std::move(command_line)), clock_(clock) {}
+    Status open_source();
+    Status open_outputs();
+
+    KuupvodConfig config_;
+    CommandLine command_line_;
+    Clock& clock_;
+    std::unique_ptr<capture::FrameSource> source_;
+    CameraCalibration calibration_;
+    std::unique_ptr<vo::Pipeline> pipeline_;
+    std::optional<FrameBudget> budget_;
+    std::unique_ptr<ipc::LcmPublisher> lcm_;
+    std::unique_ptr<ipc::FrameRingWriter> ring_writer_;
+    std::unique_ptr<ipc::FrameRingReader> ring_reader_;
+    std::unique_ptr<WheelFeed> wheels_;
+};
+
+}  // namespace kuupvo::daemon
