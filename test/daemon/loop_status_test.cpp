@@ -7,72 +7,75 @@
 using namespace kuupvo;
 
 namespace {
-ipc::StatusReport tracking_report() {
-    ipc::StatusReport report;
-    report.state = ipc::DaemonState::tracking;
-    report.frames_captured = 51;
-    report.frames_processed = 20;
-    report.frames_dropped = 31;
-    report.overruns = 20;
-    report.loop_budget_ms = 97.1f;
-    report.stage_ms.total = 231.0f;
-    report.latency_mean_ms = 262.5f;
-    return report;
+kuupvo::status_t tracking_status() {
+    kuupvo::status_t status{};
+    status.state = kuupvo::status_t::STATE_TRACKING;
+    status.frames_captured = 51;
+    status.frames_processed = 20;
+    status.frames_dropped = 31;
+    status.overruns = 20;
+    status.loop_budget_ms = 97.1f;
+    status.total_ms = 231.0f;
+    status.latency_mean_ms = 262.5f;
+    daemon::set_scale_fields(std::nullopt, status);
+    return status;
 }
 }  // namespace
 
-TEST_CASE("loop status: the scale of the estimator as VO_STATUS carries it, an unknown sigma as 1e30") {
-    vo::MetricOdometry metric;
-    metric.metres_per_unit = 0.0408;
-    metric.relative_sigma = 0.0095;
-    metric.scale_is_metric = true;
-    metric.source = vo::ScaleSource::fused;
-    metric.height_measurements = 10;
-    metric.wheel_measurements = 8;
-    metric.held_s = 3.25;
-    metric.slip.known = true;
-    metric.slip.ratio = 0.52;
-    metric.slip.slipping = true;
-    const ipc::ScaleStatus status = daemon::scale_status(metric);
-    CHECK(status.scale_is_metric);
-    CHECK(status.metres_per_vo_unit == 0.0408);
-    CHECK(status.relative_sigma == doctest::Approx(0.0095));
-    CHECK(status.source == ipc::ScaleSource::fused);
-    CHECK(status.height_measurements == 10);
-    CHECK(status.wheel_measurements == 8);
-    CHECK(status.held_s == doctest::Approx(3.25));
-    CHECK(status.slip_known);
-    CHECK(status.slip_ratio == doctest::Approx(0.52));
-    CHECK(status.slipping);
-
-    const ipc::ScaleStatus before_any = daemon::scale_status(vo::MetricOdometry{});
-    CHECK(before_any.source == ipc::ScaleSource::none);
-    CHECK(before_any.relative_sigma == 1e30f);
-    CHECK(before_any.metres_per_vo_unit == 1.0);
-    CHECK_FALSE(before_any.scale_is_metric);
-}
-
 TEST_CASE("loop status: the STATUS= line mentions the scale once there is one, a held scale and a slip episode") {
-    ipc::StatusReport report = tracking_report();
+    kuupvo::status_t status = tracking_status();
     const std::string counts =
         "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame, "
         "latency 262.5 ms; shedding 0";
-    CHECK(daemon::status_line(report, 9.8) == counts);  // no scale yet (or vo.scale off): nothing about it
+    CHECK(daemon::status_line(status, 9.8) == counts);  // no scale yet (or vo.scale off): nothing about it
 
-    report.scale.source = ipc::ScaleSource::camera_height;
-    report.scale.metres_per_vo_unit = 0.05;
-    CHECK(daemon::status_line(report, 9.8) == counts + "; scale 0.05 m/unit camera height, not metric yet");
+    status.scale_source = kuupvo::status_t::SCALE_SOURCE_CAMERA_HEIGHT;
+    status.metres_per_vo_unit = 0.05;
+    CHECK(daemon::status_line(status, 9.8) == counts + "; scale 0.05 m/unit camera height, not metric yet");
 
-    report.scale.source = ipc::ScaleSource::fused;
-    report.scale.metres_per_vo_unit = 0.040812;
-    report.scale.relative_sigma = 0.0095f;
-    report.scale.scale_is_metric = true;
-    report.scale.held_s = 0.4f;
-    CHECK(daemon::status_line(report, 9.8) == counts + "; scale 0.04081 m/unit +-0.9 % fused, metric");
+    status.scale_source = kuupvo::status_t::SCALE_SOURCE_FUSED;
+    status.metres_per_vo_unit = 0.040812;
+    status.scale_relative_sigma = 0.0095f;
+    status.scale_is_metric = true;
+    status.scale_held_s = 0.4f;
+    CHECK(daemon::status_line(status, 9.8) == counts + "; scale 0.04081 m/unit +-0.9 % fused, metric");
 
-    report.scale.held_s = 3.25f;
-    report.scale.slipping = true;
-    report.scale.slip_ratio = 0.52f;
-    CHECK(daemon::status_line(report, 9.8) ==
+    status.scale_held_s = 3.25f;
+    status.slipping = true;
+    status.slip_ratio = 0.52f;
+    CHECK(daemon::status_line(status, 9.8) ==
           counts + "; scale 0.04081 m/unit +-0.9 % fused, metric, held 3.2 s; slipping 52 %");
+}
+
+TEST_CASE("loop status: the daemon's state is the camera's when it is away, else the last frame's") {
+    CHECK(daemon::daemon_state(std::nullopt, capture::CameraLink::streaming) == daemon::DaemonState::starting);
+    CHECK(daemon::daemon_state(vo::TrackingState::tracking, capture::CameraLink::streaming) ==
+          daemon::DaemonState::tracking);
+    CHECK(daemon::daemon_state(vo::TrackingState::lost, capture::CameraLink::streaming) == daemon::DaemonState::lost);
+    CHECK(daemon::daemon_state(vo::TrackingState::tracking, capture::CameraLink::lost) ==
+          daemon::DaemonState::camera_lost);
+}
+
+TEST_CASE("loop status: a period's stage means, latency and frame rate, and a fresh period after restart") {
+    daemon::StatusPeriod period(Timestamp::from_seconds(10.0));
+    vo::StageTimes times;
+    times[vo::Stage::features] = 4.0;
+    times[vo::Stage::total] = 10.0;
+    period.add(times);
+    times[vo::Stage::features] = 6.0;
+    times[vo::Stage::total] = 20.0;
+    period.add(times);
+    period.add_latency_ms(30.0);
+    period.add_latency_ms(50.0);
+    const vo::StageTimes mean = period.mean_stage_ms();
+    CHECK(mean[vo::Stage::features] == doctest::Approx(5.0));
+    CHECK(mean[vo::Stage::total] == doctest::Approx(15.0));
+    CHECK(mean[vo::Stage::preprocess] == 0.0);
+    CHECK(period.mean_latency_ms() == doctest::Approx(40.0));
+    CHECK(period.max_latency_ms() == doctest::Approx(50.0));
+    CHECK(period.fps(Timestamp::from_seconds(11.0)) == doctest::Approx(2.0));
+    period.restart(Timestamp::from_seconds(11.0));
+    CHECK(period.frames() == 0);
+    CHECK(period.mean_stage_ms()[vo::Stage::total] == 0.0);
+    CHECK(period.fps(Timestamp::from_seconds(12.0)) == 0.0);
 }

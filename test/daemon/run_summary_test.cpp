@@ -43,13 +43,13 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
     odometry.state = kuupvo::vo::TrackingState::tracking;
     odometry.has_pose = true;
     for (int k = 0; k < 4; ++k) {
-        odometry.times.features_ms = 2.0 * (k + 1);
-        odometry.times.total_ms = 10.0;
+        odometry.times[kuupvo::vo::Stage::features] = 2.0 * (k + 1);
+        odometry.times[kuupvo::vo::Stage::total] = 10.0;
         odometry.keyframe = k != 1;
         odometry.keyframe_rule = k == 0 ? kuupvo::vo::KeyframeRule::median_distance
                                : k == 1 ? kuupvo::vo::KeyframeRule::none
                                         : kuupvo::vo::KeyframeRule::match_ratio;
-        summary.add(odometry, odometry.times);
+        summary.add(odometry);
         summary.add_latency_ms(20.0 + k);
     }
     summary.set_process({2.0, 1.5, 64 << 20});

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <functional>
+#include <optional>
 #include <utility>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "test/support/ring_name.hpp"
 
 using kuupvo::Frame;
+using kuupvo::FakeClock;
 using kuupvo::Timestamp;
 using kuupvo::daemon::CaptureState;
 using kuupvo::daemon::FrameBudget;
@@ -26,22 +28,21 @@ namespace {
 constexpr std::int64_t kMs = 1'000'000;
 constexpr int kSide = 16;  ///< the test frames are kSide x kSide grey
 
-struct FakeClock {
-    std::int64_t ns = 0;
-    Timestamp now() const { return Timestamp::from_ns(ns); }
-};
-
 /// Stands in for vo::Pipeline where the test is about time, not images: each frame's work takes cost_ms(level) on
 /// the fake clock, and every frame is tracked with a pose that encodes its sequence. Every fourth frame is a
-/// keyframe, whose map refinement then takes refine_ms.
+/// keyframe, whose map refinement then takes refine_ms. With a scale config, the real scale stage
+/// (vo::ScaleEstimator) runs on these poses, as the pipeline's last stage does.
 class TimedPipeline final : public kuupvo::vo::Pipeline {
 public:
-    TimedPipeline(FakeClock& clock, std::function<std::int64_t(int level)> cost_ms)
-        : clock_(clock), cost_ms_(std::move(cost_ms)) {}
+    TimedPipeline(FakeClock& clock, std::function<std::int64_t(int level)> cost_ms,
+                  std::optional<kuupvo::vo::ScaleConfig> scale)
+        : clock_(clock), cost_ms_(std::move(cost_ms)) {
+        if (scale) scale_.emplace(*scale);
+    }
 
     const kuupvo::vo::Odometry& process(const Frame& frame) override {
         const std::int64_t cost = cost_ms_(level_);
-        clock_.ns += cost * kMs;
+        clock_.advance_ns(cost * kMs);
         odometry_ = kuupvo::vo::Odometry{};
         odometry_.capture_time = frame.capture_time;
         odometry_.sequence = frame.sequence;
@@ -54,15 +55,19 @@ public:
                                                      : kuupvo::vo::KeyframeRule::none;
         odometry_.features = 100;
         odometry_.inliers = 80;
-        odometry_.times.total_ms = static_cast<double>(cost);
+        odometry_.times[kuupvo::vo::Stage::total] = static_cast<double>(cost);
+        if (scale_) odometry_.metric = scale_->update(odometry_);
         processed.push_back(static_cast<std::int64_t>(frame.sequence));
         return odometry_;
     }
+    bool add_wheel(const kuupvo::WheelOdometrySample& sample) override { return scale_ && scale_->add_wheel(sample); }
     void defer_map_refinement(bool) override {}
     kuupvo::Result<bool> refine_map() override {
         const auto sequence = static_cast<std::int64_t>(odometry_.sequence);
         if (!odometry_.keyframe || (!refined.empty() && refined.back() == sequence)) return false;
-        clock_.ns += refine_ms * kMs;
+        clock_.advance_ns(refine_ms * kMs);
+        odometry_.times[kuupvo::vo::Stage::motion] += static_cast<double>(refine_ms);
+        odometry_.times[kuupvo::vo::Stage::total] += static_cast<double>(refine_ms);
         refined.push_back(sequence);
         return true;
     }
@@ -83,6 +88,7 @@ private:
     FakeClock& clock_;
     std::function<std::int64_t(int)> cost_ms_;
     int level_ = 0;
+    std::optional<kuupvo::vo::ScaleEstimator> scale_;
     kuupvo::vo::Odometry odometry_;
     std::string error_;
 };
@@ -104,6 +110,8 @@ struct LoopRig {
     kuupvo::daemon::TrajectoryRecorder trajectory;
     kuupvo::daemon::RunSummary summary;
     TimedPipeline pipeline;
+    std::optional<FrameBudget> budget;
+    std::unique_ptr<kuupvo::daemon::LoopReporter> reporter;
     std::unique_ptr<VoLoop> loop;
     std::int64_t next_frame = 0;  ///< the camera's next frame
     std::vector<std::string> notified;
@@ -111,12 +119,12 @@ struct LoopRig {
     /// The camera runs at 20 Hz (a 50 ms budget unless `config` sets one); WATCHDOG_USEC 400 ms pings every 200 ms.
     LoopRig(const char* tag, std::function<std::int64_t(int)> cost_ms, const LoopConfig& config = LoopConfig{},
             kuupvo::daemon::LatencyOrigin latency_origin = kuupvo::daemon::LatencyOrigin::ring_write,
-            kuupvo::daemon::VoLoopScale scale = {})
+            std::optional<kuupvo::vo::ScaleConfig> scale = std::nullopt)
         : ring(tag),
           notify(dir.file("notify"), "400000"),
           notifier(SystemdNotifier::from_environment()),
-          pipeline(clock, std::move(cost_ms)) {
-        auto made_writer = kuupvo::ipc::FrameRingWriter::create({ring.name, 8, kSide * kSide}, clock.ns);
+          pipeline(clock, std::move(cost_ms), scale) {
+        auto made_writer = kuupvo::ipc::FrameRingWriter::create({ring.name, 8, kSide * kSide}, clock.now().ns);
         REQUIRE_MESSAGE(made_writer.ok(), made_writer.message());
         writer = std::move(*made_writer);
         auto made_reader = kuupvo::ipc::FrameRingReader::open(ring.name);
@@ -132,11 +140,14 @@ struct LoopRig {
             kuupvo::ipc::VoHandlers{[this](const kuupvo::pose_t& p) { poses.push_back(p); },
                                     [this](const kuupvo::status_t& s) { statuses.push_back(s); }});
         REQUIRE(notify.bound());
-        auto budget = FrameBudget::create(config, 20.0);
-        REQUIRE(budget.ok());
-        loop = std::make_unique<VoLoop>(*reader, pipeline, std::move(*budget), 1.0,
-                                        kuupvo::daemon::VoLoopSinks{lcm.get(), notifier, trajectory, summary},
-                                        [this] { return clock.now(); }, scale, latency_origin);
+        auto made_budget = FrameBudget::create(config, 20.0);
+        REQUIRE(made_budget.ok());
+        budget.emplace(std::move(*made_budget));
+        reporter = std::make_unique<kuupvo::daemon::LoopReporter>(notifier, lcm.get(), summary, *budget, 1.0,
+                                                                  clock.now());
+        loop = std::make_unique<VoLoop>(*reader, pipeline, *budget,
+                                        kuupvo::daemon::VoLoopSinks{lcm.get(), trajectory, summary, *reporter}, clock,
+                                        nullptr, 2.0, latency_origin);
     }
 
     /// The camera writes frame n into the ring; its dataset time is n * 50 ms.
@@ -146,22 +157,22 @@ struct LoopRig {
         frame.sequence = static_cast<std::uint64_t>(n);
         frame.capture_time = Timestamp::from_ns(n * 50 * kMs);
         frame.source = "test";
-        REQUIRE(writer->write(frame, clock.ns).ok());
+        REQUIRE(writer->write(frame, clock.now().ns).ok());
     }
 
     /// Runs the camera until frame `until` - 1 (frame n arrives at n * 50 ms) with the loop taking the newest
     /// frame whenever it is free and ticking after every frame and whenever it waits.
     void run_camera(std::int64_t until) {
         while (true) {
-            while (next_frame < until && next_frame * 50 * kMs <= clock.ns) camera_writes(next_frame++);
+            while (next_frame < until && next_frame * 50 * kMs <= clock.now().ns) camera_writes(next_frame++);
             drain_notify();
             if (loop->process_newest()) {
-                loop->tick(clock.now());
+                reporter->tick(clock.now());
                 continue;
             }
             if (next_frame >= until) break;
-            clock.ns = next_frame * 50 * kMs;  // idle until the next frame arrives
-            loop->tick(clock.now());
+            clock.set(Timestamp::from_ns(next_frame * 50 * kMs));  // idle until the next frame arrives
+            reporter->tick(clock.now());
         }
         drain_lcm();
     }
@@ -203,13 +214,13 @@ TEST_CASE("vo loop: a slow pipeline drops exactly the frames it had no time for,
     const std::vector<std::int64_t> expected{0, 2, 4, 7, 9, 12, 14, 16, 19};
     CHECK(rig.pipeline.processed == expected);
     CHECK(rig.pose_sequences() == expected);  // one VO_POSE per processed frame
-    const auto& c = rig.loop->budget().counters();
+    const auto& c = rig.budget->counters();
     CHECK(c.captured == 20);
     CHECK(c.processed == 9);
     CHECK(c.dropped == 11);
     CHECK(c.overruns == 9);
 
-    rig.loop->finish(rig.clock.now());
+    rig.reporter->finish(rig.clock.now());
     rig.drain_lcm();
     REQUIRE(rig.statuses.size() >= 2);
     for (const auto& s : rig.statuses) CHECK(s.frames_captured == s.frames_processed + s.frames_dropped);
@@ -241,7 +252,7 @@ TEST_CASE("vo loop: a keyframe's map refinement runs after its pose is out: in i
     // Frame 0 is published at 10 ms, then refined until 70 ms; frame 1 (at 50 ms) waits for that, is published at
     // 80 ms, and the loop is idle again when frame 2 arrives: nothing is dropped.
     CHECK(rig.pipeline.refined == std::vector<std::int64_t>{0, 4, 8, 12});
-    const auto& c = rig.loop->budget().counters();
+    const auto& c = rig.budget->counters();
     CHECK(c.processed == 16);
     CHECK(c.dropped == 0);
     CHECK(c.overruns == 4);  // the keyframes' 70 ms against the 50 ms budget
@@ -250,15 +261,15 @@ TEST_CASE("vo loop: a keyframe's map refinement runs after its pose is out: in i
     CHECK(latency.median == doctest::Approx(10.0).epsilon(0.005));  // keyframes too: 70 ms with the refinement first
     CHECK(latency.mean == doctest::Approx((12 * 10.0 + 4 * 30.0) / 16));
     // The refinement is the frame's work: in its motion and total times.
-    const auto motion = rig.summary.stage_stats(3);
+    const auto motion = rig.summary.stage_stats(kuupvo::vo::Stage::motion);
     CHECK(motion.mean == doctest::Approx(4 * 60.0 / 16));
-    CHECK(rig.summary.stage_stats(4).mean == doctest::Approx((16 * 10.0 + 4 * 60.0) / 16));
+    CHECK(rig.summary.stage_stats(kuupvo::vo::Stage::total).mean == doctest::Approx((16 * 10.0 + 4 * 60.0) / 16));
 }
 
 TEST_CASE("vo loop: a live camera's latency counts from the exposure, in the summary and in VO_STATUS") {
     LoopRig rig("latency", [](int) { return 120; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
     rig.run_camera(20);
-    rig.loop->finish(rig.clock.now());
+    rig.reporter->finish(rig.clock.now());
     rig.drain_lcm();
     // Frames 0, 2, 4, 7, 9, 12, 14, 16 and 19 were exposed at 0, 100, 200, 350, 450, 600, 700, 800 and 950 ms and
     // their poses published at 120, 240, ..., 1080 ms.
@@ -284,7 +295,7 @@ TEST_CASE("vo loop: a pipeline within its budget drops nothing and never overrun
     rig.run_camera(20);
     CHECK(rig.pipeline.processed.size() == 20);
     CHECK(rig.poses.size() == 20);
-    const auto& c = rig.loop->budget().counters();
+    const auto& c = rig.budget->counters();
     CHECK(c.captured == 20);
     CHECK(c.processed == 20);
     CHECK(c.dropped == 0);
@@ -294,7 +305,7 @@ TEST_CASE("vo loop: a pipeline within its budget drops nothing and never overrun
 TEST_CASE("vo loop: READY after the first frame, STATUS each period, WATCHDOG only while frames get processed") {
     LoopRig rig("notify", [](int) { return 120; });
     // Before any frame: the first status says starting, and READY=1 is not sent.
-    rig.loop->tick(rig.clock.now());
+    rig.reporter->tick(rig.clock.now());
     rig.drain_lcm();
     REQUIRE(rig.statuses.size() == 1);
     CHECK(int{rig.statuses[0].state} == int{kuupvo::status_t::STATE_STARTING});
@@ -317,9 +328,9 @@ TEST_CASE("vo loop: READY after the first frame, STATUS each period, WATCHDOG on
     const auto tick_idle = [&](int ticks) {
         for (int i = 0; i < ticks; ++i) {
             rig.drain_notify();
-            rig.clock.ns += 100 * kMs;
+            rig.clock.advance_ns(100 * kMs);
             CHECK_FALSE(rig.loop->process_newest());
-            rig.loop->tick(rig.clock.now());
+            rig.reporter->tick(rig.clock.now());
         }
     };
     tick_idle(3);  // to 1.38 s
@@ -334,7 +345,7 @@ TEST_CASE("vo loop: READY after the first frame, STATUS each period, WATCHDOG on
     rig.run_camera(22);
     CHECK(count_of(rig.take_notified(), "WATCHDOG=1") == 1);
 
-    rig.loop->finish(rig.clock.now());
+    rig.reporter->finish(rig.clock.now());
     auto stopping = rig.take_notified();
     REQUIRE(!stopping.empty());
     CHECK(stopping.back() == "STOPPING=1");
@@ -345,8 +356,8 @@ TEST_CASE("vo loop: frames written before the loop's first read count as dropped
     for (int n = 0; n < 3; ++n) rig.camera_writes(n);
     REQUIRE(rig.loop->process_newest());
     CHECK(rig.pipeline.processed == std::vector<std::int64_t>{2});
-    CHECK(rig.loop->budget().counters().captured == 3);
-    CHECK(rig.loop->budget().counters().dropped == 2);
+    CHECK(rig.budget->counters().captured == 3);
+    CHECK(rig.budget->counters().dropped == 2);
     CHECK(rig.loop->frames_consumed() == 3);
     CHECK_FALSE(rig.loop->process_newest());  // nothing newer
 }
@@ -360,25 +371,27 @@ TEST_CASE("vo loop: load shedding drives the pipeline's load level, and a reload
     // 90 ms per frame at full quality against the 50 ms budget; each level saves 20 ms, so level 2 fits.
     LoopRig rig("shed", [](int level) { return 90 - 20 * level; }, config);
     rig.run_camera(40);
-    CHECK(rig.loop->budget().shedding_level() == 2);
+    CHECK(rig.budget->shedding_level() == 2);
     const std::vector<std::pair<int, int>> raised{{1, 3}, {2, 3}};
     CHECK(rig.pipeline.load_levels == raised);
 
     LoopConfig off = config;
     off.load_shedding.enabled = false;
-    REQUIRE(rig.loop->apply(off, 2.0).ok());
-    CHECK(rig.loop->budget().shedding_level() == 0);
+    REQUIRE(rig.loop->apply(off).ok());
+    rig.reporter->set_status_hz(2.0);
+    CHECK(rig.budget->shedding_level() == 0);
     REQUIRE(rig.pipeline.load_levels.size() == 3);
     CHECK(rig.pipeline.load_levels.back() == std::pair<int, int>{0, 3});
 
     // A larger fixed budget: the same work no longer overruns.
     LoopConfig fixed;
     fixed.budget_ms = 200;
-    REQUIRE(rig.loop->apply(fixed, 1.0).ok());
-    CHECK(rig.loop->budget().budget_ms() == doctest::Approx(200.0));
-    const auto overruns = rig.loop->budget().counters().overruns;
+    REQUIRE(rig.loop->apply(fixed).ok());
+    rig.reporter->set_status_hz(1.0);
+    CHECK(rig.budget->budget_ms() == doctest::Approx(200.0));
+    const auto overruns = rig.budget->counters().overruns;
     rig.run_camera(50);  // 90 ms per frame is within 200 ms
-    CHECK(rig.loop->budget().counters().overruns == overruns);
+    CHECK(rig.budget->counters().overruns == overruns);
 }
 
 TEST_CASE("vo loop: the first frame after a camera reconnection restarts tracking once") {
@@ -402,9 +415,9 @@ TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status wi
         capture.camera_waits = static_cast<std::uint64_t>(i + 1);
         rig.loop->update_capture(capture);
         CHECK_FALSE(rig.loop->process_newest());
-        rig.loop->tick(rig.clock.now());
+        rig.reporter->tick(rig.clock.now());
         rig.drain_notify();
-        rig.clock.ns += 100 * kMs;
+        rig.clock.advance_ns(100 * kMs);
     }
     rig.drain_lcm();
     auto away = rig.take_notified();
@@ -421,12 +434,12 @@ TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status wi
     // The camera appears: a first start, no reconnection, so nothing to reset.
     capture.link = {};
     rig.loop->update_capture(capture);
-    rig.next_frame = rig.clock.ns / (50 * kMs) + 1;
+    rig.next_frame = rig.clock.now().ns / (50 * kMs) + 1;
     rig.run_camera(rig.next_frame + 5);
     CHECK(rig.pipeline.processed.size() == 5);
     CHECK(rig.pipeline.resets == 0);
     CHECK(count_of(rig.take_notified(), "READY=1") == 0);  // once per run
-    rig.loop->tick(Timestamp::from_ns(rig.clock.ns + 1000 * kMs));
+    rig.reporter->tick(Timestamp::from_ns(rig.clock.now().ns + 1000 * kMs));
     rig.drain_lcm();
     CHECK(int{rig.statuses.back().state} == int{kuupvo::status_t::STATE_TRACKING});
 }
@@ -436,9 +449,8 @@ TEST_CASE("vo loop: poses that moved before the scale's first measurement go out
     // The fake pipeline's keyframes carry no points, so the camera height never measures; no wheels.
     kuupvo::vo::ScaleConfig scale_config;
     scale_config.first_scale_wait_s = 0.3;
-    kuupvo::vo::ScaleEstimator estimator(scale_config);
     LoopRig rig("scalewait", [](int) { return std::int64_t{10}; }, LoopConfig{},
-                kuupvo::daemon::LatencyOrigin::ring_write, kuupvo::daemon::VoLoopScale{&estimator, nullptr});
+                kuupvo::daemon::LatencyOrigin::ring_write, scale_config);
     rig.run_camera(12);
     REQUIRE(rig.poses.size() == 12);
     const int tracking = kuupvo::pose_t::STATE_TRACKING, initialising = kuupvo::pose_t::STATE_INITIALISING;

@@ -2,6 +2,7 @@
 
 #include "daemon/wheel_feed.hpp"
 #include "test/support/data.hpp"
+#include "test/support/test_cameras.hpp"
 
 using namespace kuupvo;
 using daemon::WheelFeed;
@@ -14,13 +15,14 @@ TEST_CASE("wheel feed: auto reads the dataset's file in replay and feeds reading
     auto feed = WheelFeed::open(WheelOdometryConfig{}, dir.path(), nullptr, "WHEEL_ODOMETRY");
     REQUIRE_MESSAGE(feed.ok(), feed.message());
     REQUIRE(*feed);
-    vo::ScaleEstimator estimator{vo::ScaleConfig{}};
-    CHECK_FALSE(estimator.has_wheel_data());
-    (*feed)->feed_until(Timestamp::from_seconds(0.1), estimator);
-    CHECK(estimator.has_wheel_data());
-    // The reading at 0.2 s was not handed on yet: the same reading again would be refused as not newer.
-    CHECK(estimator.add_wheel({Timestamp::from_seconds(0.2), 0.02}));
-    CHECK_FALSE(estimator.add_wheel({Timestamp::from_seconds(0.2), 0.02}));
+    auto pipeline = vo::Pipeline::create(test::imx219_like_fisheye(), vo::PipelineConfig{}, monotonic_clock());
+    REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
+    (*feed)->feed_until(Timestamp::from_seconds(0.1), **pipeline);
+    // The readings up to 0.1 s reached the scale stage (an older one is now refused); the one at 0.2 s was not
+    // handed on yet: it is taken once, and the same reading again is refused as not newer.
+    CHECK_FALSE((*pipeline)->add_wheel({Timestamp::from_seconds(0.05), 0.005}));
+    CHECK((*pipeline)->add_wheel({Timestamp::from_seconds(0.2), 0.02}));
+    CHECK_FALSE((*pipeline)->add_wheel({Timestamp::from_seconds(0.2), 0.02}));
 }
 
 TEST_CASE("wheel feed: none, a dataset without the file, a bad file and LCM without LCM") {

@@ -11,59 +11,65 @@
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "test/support/network_namespace.hpp"
 
-using kuupvo::Pose;
-using kuupvo::Timestamp;
 using kuupvo::ipc::LcmConfig;
 using kuupvo::ipc::LcmPublisher;
-using kuupvo::ipc::PoseReport;
-using kuupvo::ipc::StatusReport;
 
 namespace {
 
-PoseReport sample_pose() {
-    PoseReport report;
-    report.capture_time = Timestamp::from_ns(1'700'000'123'456'789);
-    report.publish_time = Timestamp::from_ns(1'700'000'133'000'000);
-    report.frame_sequence = 4711;
-    report.T_w_c = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 1, 0))), Eigen::Vector3d(1.5, -2.25, 3.0));
-    report.tracking_state = kuupvo::ipc::TrackingState::tracking;
-    report.scale_is_metric = true;
-    report.reset_counter = 2;
-    report.is_keyframe = true;
-    report.inlier_count = 321;
-    report.quality = 0.75f;
-    return report;
+/// A unit quaternion (w x y z) of 0.3 rad about y.
+const double kOrientation[4] = {0.98877107793604224, 0.0, 0.14943813247359922, 0.0};
+
+kuupvo::pose_t sample_pose() {
+    kuupvo::pose_t pose{};
+    pose.capture_time_us = 1'700'000'123'456;
+    pose.publish_time_us = 1'700'000'133'000;
+    pose.frame_sequence = 4711;
+    pose.position[0] = 1.5;
+    pose.position[1] = -2.25;
+    pose.position[2] = 3.0;
+    for (int i = 0; i < 4; ++i) pose.orientation[i] = kOrientation[i];
+    pose.tracking_state = kuupvo::pose_t::STATE_TRACKING;
+    pose.scale_is_metric = true;
+    pose.reset_counter = 2;
+    pose.is_keyframe = true;
+    pose.inlier_count = 321;
+    pose.quality = 0.75f;
+    return pose;
 }
 
-StatusReport sample_status() {
-    StatusReport report;
-    report.publish_time = Timestamp::from_ns(1'700'000'500'000'000);
-    report.state = kuupvo::ipc::DaemonState::tracking;
-    report.frames_captured = 1000;
-    report.frames_processed = 940;
-    report.frames_dropped = 60;
-    report.overruns = 12;
-    report.loop_budget_ms = 50;
-    report.stage_ms = {1.5f, 12.0f, 4.0f, 6.5f, 24.0f};
-    report.feature_count = 1500;
-    report.inlier_count = 300;
-    report.keyframes = 42;
-    report.last_keyframe_rule = "parallax";
-    report.load_shedding_level = 1;
-    report.cpu_percent = 87.5f;
-    report.rss_bytes = 123456789;
-    report.message = "tracking at 18.8 fps";
-    report.scale.scale_is_metric = true;
-    report.scale.metres_per_vo_unit = 0.0408;
-    report.scale.relative_sigma = 0.0095f;
-    report.scale.source = kuupvo::ipc::ScaleSource::fused;
-    report.scale.height_measurements = 10;
-    report.scale.wheel_measurements = 8;
-    report.scale.held_s = 3.25f;
-    report.scale.slip_known = true;
-    report.scale.slip_ratio = 0.52f;
-    report.scale.slipping = true;
-    return report;
+kuupvo::status_t sample_status() {
+    kuupvo::status_t status{};
+    status.publish_time_us = 1'700'000'500'000;
+    status.state = kuupvo::status_t::STATE_TRACKING;
+    status.frames_captured = 1000;
+    status.frames_processed = 940;
+    status.frames_dropped = 60;
+    status.overruns = 12;
+    status.loop_budget_ms = 50;
+    status.preprocess_ms = 1.5f;
+    status.features_ms = 12.0f;
+    status.matching_ms = 4.0f;
+    status.motion_ms = 6.5f;
+    status.total_ms = 24.0f;
+    status.feature_count = 1500;
+    status.inlier_count = 300;
+    status.keyframes = 42;
+    status.last_keyframe_rule = "parallax";
+    status.load_shedding_level = 1;
+    status.cpu_percent = 87.5f;
+    status.rss_bytes = 123456789;
+    status.message = "tracking at 18.8 fps";
+    status.scale_is_metric = true;
+    status.metres_per_vo_unit = 0.0408;
+    status.scale_relative_sigma = 0.0095f;
+    status.scale_source = kuupvo::status_t::SCALE_SOURCE_FUSED;
+    status.scale_height_measurements = 10;
+    status.scale_wheel_measurements = 8;
+    status.scale_held_s = 3.25f;
+    status.slip_known = true;
+    status.slip_ratio = 0.52f;
+    status.slipping = true;
+    return status;
 }
 
 /// Keeps every message of the channels it was subscribed to. It subscribes through LCM's C API: the C++ wrapper's
@@ -99,22 +105,22 @@ struct Receiver {
 };
 
 /// Every field that went in came out; returns the first mismatch, or an empty string.
-std::string compare_received(const Receiver& r, const PoseReport& pose, const StatusReport& status) {
+std::string compare_received(const Receiver& r, const kuupvo::status_t& status) {
     if (r.poses.size() != 1 || r.statuses.size() != 1 || r.bot_core_poses.size() != 1) return "message count";
     const kuupvo::pose_t& p = r.poses[0];
-    const Eigen::Quaterniond& q = pose.T_w_c.rotation();
+    const struct { double w, x, y, z; } q{kOrientation[0], kOrientation[1], kOrientation[2], kOrientation[3]};
     if (p.capture_time_us != 1'700'000'123'456 || p.publish_time_us != 1'700'000'133'000) return "pose times";
     if (p.frame_sequence != 4711) return "frame_sequence";
     if (p.position[0] != 1.5 || p.position[1] != -2.25 || p.position[2] != 3.0) return "position";
-    if (p.orientation[0] != q.w() || p.orientation[1] != q.x() || p.orientation[2] != q.y() ||
-        p.orientation[3] != q.z())
+    if (p.orientation[0] != q.w || p.orientation[1] != q.x || p.orientation[2] != q.y ||
+        p.orientation[3] != q.z)
         return "orientation";
     if (p.tracking_state != kuupvo::pose_t::STATE_TRACKING || !p.scale_is_metric || p.reset_counter != 2 ||
         !p.is_keyframe || p.inlier_count != 321 || p.quality != 0.75f)
         return "pose flags";
     const bot_core::pose_t& b = r.bot_core_poses[0];
     if (b.utime != 1'700'000'123'456 || b.pos[0] != 1.5 || b.pos[1] != -2.25 || b.pos[2] != 3.0 ||
-        b.orientation[0] != q.w() || b.orientation[2] != q.y() || b.vel[0] != 0 || b.accel[2] != 0)
+        b.orientation[0] != q.w || b.orientation[2] != q.y || b.vel[0] != 0 || b.accel[2] != 0)
         return "bot_core pose";
     const kuupvo::status_t& s = r.statuses[0];
     if (s.publish_time_us != 1'700'000'500'000 || s.state != kuupvo::status_t::STATE_TRACKING) return "status state";
@@ -151,12 +157,12 @@ TEST_CASE("lcm publisher: pose, status and bot_core pose arrive intact over memq
     Receiver receiver;
     receiver.subscribe((*publisher)->connection(), config);
 
-    const PoseReport pose = sample_pose();
-    const StatusReport status = sample_status();
+    const kuupvo::pose_t pose = sample_pose();
+    const kuupvo::status_t status = sample_status();
     REQUIRE((*publisher)->publish_pose(pose).ok());
     REQUIRE((*publisher)->publish_status(status).ok());
     receiver.wait_for((*publisher)->connection(), 3);
-    CHECK(compare_received(receiver, pose, status) == "");
+    CHECK(compare_received(receiver, status) == "");
 }
 
 TEST_CASE("lcm publisher: without lcm.bot_core_pose no bot_core.pose_t goes out") {
@@ -176,7 +182,7 @@ TEST_CASE("lcm publisher: without lcm.bot_core_pose no bot_core.pose_t goes out"
 TEST_CASE("lcm publisher: bot_core.pose_t has libbot's fingerprint and layout") {
     // libbot2's bot_core.pose_t (utime, pos[3], vel[3], orientation[4], rotation_rate[3], accel[3]): 8 bytes of
     // fingerprint, then 8 + 16 * 8 bytes of big-endian fields.
-    const bot_core::pose_t message = to_bot_core(sample_pose());
+    const bot_core::pose_t message = kuupvo::ipc::to_bot_core(sample_pose());
     CHECK(message.getEncodedSize() == 8 + 8 + 16 * 8);
     // The fingerprint depends only on the field names, types and order: base 0x170b77d82958082f, as libbot's
     // generated code has it, sent rotated left by one bit.
@@ -237,11 +243,10 @@ TEST_CASE("lcm publisher: end to end over udpm multicast in a private network na
         if (!subscriber.good()) _exit(13);
         Receiver receiver;
         receiver.subscribe(subscriber, config);
-        const PoseReport pose = sample_pose();
-        const StatusReport status = sample_status();
-        if (!(*publisher)->publish_pose(pose).ok() || !(*publisher)->publish_status(status).ok()) _exit(14);
+        const kuupvo::status_t status = sample_status();
+        if (!(*publisher)->publish_pose(sample_pose()).ok() || !(*publisher)->publish_status(status).ok()) _exit(14);
         receiver.wait_for(subscriber, 3);
-        _exit(compare_received(receiver, pose, status).empty() ? 0 : 15);
+        _exit(compare_received(receiver, status).empty() ? 0 : 15);
     }
     int status = 0;
     REQUIRE(waitpid(child, &status, 0) == child);

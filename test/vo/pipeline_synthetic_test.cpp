@@ -4,7 +4,6 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 #include <optional>
 #include <string>
@@ -20,11 +19,6 @@
 using namespace kuupvo;
 
 namespace {
-
-std::int64_t steady_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-}
 
 struct DriveResult {
     Trajectory reference, estimate;
@@ -82,7 +76,7 @@ DriveResult drive(const synth::SynthParams& params, const vo::PipelineConfig& co
                   const FrameObserver& observe = {}) {
     auto sequence = synth::Sequence::create(params);
     REQUIRE_MESSAGE(sequence.ok(), sequence.message());
-    auto pipeline = vo::Pipeline::create(synth::calibration_of(params.camera), config, steady_ns);
+    auto pipeline = vo::Pipeline::create(synth::calibration_of(params.camera), config, monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
     DriveResult result;
     for (int i = 0; i < (*sequence)->frames(); ++i) {
@@ -251,9 +245,9 @@ TEST_CASE("pipeline: a deferred bundle adjustment waits for refine_map(), and th
         auto sequence = synth::Sequence::create(params);
         REQUIRE_MESSAGE(sequence.ok(), sequence.message());
         const CameraCalibration calibration = synth::calibration_of(params.camera);
-        auto at_once = vo::Pipeline::create(calibration, config, steady_ns);
-        auto refined_after = vo::Pipeline::create(calibration, config, steady_ns);
-        auto refined_first = vo::Pipeline::create(calibration, config, steady_ns);
+        auto at_once = vo::Pipeline::create(calibration, config, monotonic_clock());
+        auto refined_after = vo::Pipeline::create(calibration, config, monotonic_clock());
+        auto refined_first = vo::Pipeline::create(calibration, config, monotonic_clock());
         REQUIRE(at_once.ok());
         REQUIRE(refined_after.ok());
         REQUIRE(refined_first.ok());

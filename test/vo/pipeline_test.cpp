@@ -4,7 +4,6 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <vector>
 
@@ -19,11 +18,6 @@
 using namespace kuupvo;
 
 namespace {
-
-std::int64_t steady_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-}
 
 struct Run {
     Trajectory estimate;           ///< frames with a pose
@@ -47,7 +41,7 @@ Run run_dataset(const std::string& path, const vo::PipelineConfig& config) {
     REQUIRE_MESSAGE(source.ok(), source.message());
     const auto calibration = (*source)->calibration();
     REQUIRE(calibration.has_value());
-    auto pipeline = vo::Pipeline::create(*calibration, config, steady_ns);
+    auto pipeline = vo::Pipeline::create(*calibration, config, monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
     for (;;) {
         Frame frame;
@@ -95,11 +89,11 @@ TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an 
     std::vector<double> preprocess, features, matching, motion, total;
     for (const auto& odometry : run.odometry) {
         keyframes += odometry.keyframe;
-        preprocess.push_back(odometry.times.preprocess_ms);
-        features.push_back(odometry.times.features_ms);
-        matching.push_back(odometry.times.matching_ms);
-        motion.push_back(odometry.times.motion_ms);
-        total.push_back(odometry.times.total_ms);
+        preprocess.push_back(odometry.times[vo::Stage::preprocess]);
+        features.push_back(odometry.times[vo::Stage::features]);
+        matching.push_back(odometry.times[vo::Stage::matching]);
+        motion.push_back(odometry.times[vo::Stage::motion]);
+        total.push_back(odometry.times[vo::Stage::total]);
     }
     // Informational only (timings are never asserted): median ms per stage.
     auto median = [](std::vector<double> v) {
@@ -167,7 +161,7 @@ TEST_CASE("pipeline: a firewall reset continues from the last good pose and coun
           doctest::skip(!test::has_data("kitti-mini-straight"))) {
     auto source = capture::open_replay(test::data_path("kitti-mini-straight"), capture::ReplayConfig{});
     REQUIRE_MESSAGE(source.ok(), source.message());
-    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), kitti_config(), steady_ns);
+    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), kitti_config(), monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
     constexpr int kResetAfter = 12, kFrames = 24;
     Pose before_reset;
@@ -209,16 +203,15 @@ TEST_CASE("pipeline: a configuration it cannot run is an error at creation that 
     vo::PipelineConfig config;
     config.features.type = vo::FrontEndType::klt;
     config.tracking.mode = vo::TrackingMode::keyframe_matching;
-    auto klt = vo::Pipeline::create(calibration, config, steady_ns);
+    auto klt = vo::Pipeline::create(calibration, config, monotonic_clock());
     REQUIRE_FALSE(klt.ok());
     CHECK(klt.message().find("klt") != std::string::npos);
     CHECK(klt.message().find("feature_tracks") != std::string::npos);
     config.tracking.mode = vo::TrackingMode::feature_tracks;
-    CHECK(vo::Pipeline::create(calibration, config, steady_ns).ok());
+    CHECK(vo::Pipeline::create(calibration, config, monotonic_clock()).ok());
 
-    CHECK_FALSE(vo::Pipeline::create(calibration, vo::PipelineConfig{}, vo::StageClock{}).ok());
     calibration.fx = -1;
-    auto bad_camera = vo::Pipeline::create(calibration, vo::PipelineConfig{}, steady_ns);
+    auto bad_camera = vo::Pipeline::create(calibration, vo::PipelineConfig{}, monotonic_clock());
     REQUIRE_FALSE(bad_camera.ok());
     CHECK(bad_camera.message().find("camera") != std::string::npos);
 }
@@ -230,7 +223,7 @@ TEST_CASE("pipeline: load shedding keeps from all of max_features down to half o
     vo::PipelineConfig config;
     config.features.type = vo::FrontEndType::orb;  // detects afresh in every frame, so the counts are exact
     config.features.max_features = 1000;
-    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
+    auto pipeline = vo::Pipeline::create(*(*source)->calibration(), config, monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
     Frame frame;
     REQUIRE(*(*source)->next(frame) == capture::NextFrame::frame);
@@ -244,7 +237,7 @@ TEST_CASE("pipeline: load shedding keeps from all of max_features down to half o
 
     // KLT keeps its oldest tracks (they carry the map points) and ends the youngest.
     config.features.type = vo::FrontEndType::klt;
-    auto klt = vo::Pipeline::create(*(*source)->calibration(), config, steady_ns);
+    auto klt = vo::Pipeline::create(*(*source)->calibration(), config, monotonic_clock());
     REQUIRE_MESSAGE(klt.ok(), klt.message());
     CHECK((*klt)->process(frame).features > 600);
     (*klt)->set_load_level(3, 3);

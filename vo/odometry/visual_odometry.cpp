@@ -184,7 +184,7 @@ void VisualOdometry::decide_keyframe(bool tracked) {
     unadjusted_keyframe_ = outcome.map_keyframe;
     if (defer_map_refinement_) return;
     const KeyframeId keyframe = *outcome.map_keyframe;
-    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    if (auto refined = refine(); !refined) error_ = refined.message();
     odometry_.T_w_c = map_.keyframe(keyframe)->T_w_c;
 }
 
@@ -196,6 +196,15 @@ Result<bool> VisualOdometry::adjust_window() {
 }
 
 Result<bool> VisualOdometry::refine_map() {
+    std::int64_t mark = clock_.now().ns;
+    Result<bool> refined = refine();
+    const double ms = elapsed_ms(mark);
+    odometry_.times[Stage::motion] += ms;
+    odometry_.times[Stage::total] += ms;
+    return refined;
+}
+
+Result<bool> VisualOdometry::refine() {
     if (!unadjusted_keyframe_) return false;
     const KeyframeId keyframe = *unadjusted_keyframe_;
     unadjusted_keyframe_.reset();
@@ -221,7 +230,7 @@ void VisualOdometry::estimate(const Frame& frame) {
     error_.clear();
     sequence_ = frame.sequence;
     // The last keyframe's adjustment, when the caller did not run it after that frame.
-    if (auto refined = refine_map(); !refined) error_ = refined.message();
+    if (auto refined = refine(); !refined) error_ = refined.message();
     const double refine_ms = elapsed_ms(mark);
 
     const Status preprocessed = preprocessor_.process(frame.image, image_);

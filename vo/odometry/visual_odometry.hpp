@@ -53,6 +53,8 @@ private:
     void decide_keyframe(bool tracked);
     /// The window's bundle adjustment: true when it ran, an error when it failed (the map then stays as it was).
     Result<bool> adjust_window();
+    /// The owed keyframe's adjustment and what follows from it; refine_map() is this, timed.
+    Result<bool> refine();
     void accept_pose(const Pose& T_w_c);
     void firewall_reset();
     double elapsed_ms(std::int64_t& since) const;

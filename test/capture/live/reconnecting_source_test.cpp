@@ -14,13 +14,6 @@ using namespace kuupvo::capture;
 
 namespace {
 
-struct FakeClock {
-    double now_s = 0.0;
-    LiveClock live() {
-        return LiveClock{[this] { return Timestamp::from_seconds(now_s); }, [this](double s) { now_s += s; }};
-    }
-};
-
 /// One scripted wait_frame() outcome: a frame (with `dropped` frames the device lost before it), a timeout, or
 /// an error.
 struct Event {
@@ -45,17 +38,17 @@ public:
         if (!events_.empty()) events_.pop_front();
         switch (event.kind) {
             case Event::Kind::timeout:
-                clock_.now_s += timeout_ms * 1e-3;
+                clock_.sleep_for(timeout_ms * 1e-3);
                 return false;
             case Event::Kind::error:
                 return make_error(event.error);
             case Event::Kind::frame:
                 break;
         }
-        clock_.now_s += 0.05;
+        clock_.sleep_for(0.05);
         counters.frames_dropped += event.dropped;
         frame.image = cv::Mat(4, 4, CV_8UC1, cv::Scalar(7));
-        frame.capture_time = Timestamp::from_seconds(clock_.now_s);
+        frame.capture_time = clock_.now();
         return true;
     }
 
@@ -115,7 +108,7 @@ TEST_CASE("reconnecting source: a camera missing at start is retried with backof
     ScriptedCamera camera;
     const std::string missing = "/dev/video0: cannot open: No such file or directory";
     camera.openings = {{missing, {}}, {missing, {}}, {"", {frame_event()}}};
-    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
+    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock);
     CHECK(source.link_status().link == CameraLink::waiting);
     CHECK(source.nominal_fps() == doctest::Approx(test_config().fps));  // the rate asked of the camera
 
@@ -130,7 +123,7 @@ TEST_CASE("reconnecting source: a camera missing at start is retried with backof
     // Waits 0.5 s then 1 s between the attempts, each next() sleeping at most the poll timeout.
     CHECK(next_delivery(source, frame) == NextFrame::frame);  // the first start is no reconnection
     CHECK(camera.opens == 3);
-    CHECK(camera.clock.now_s == doctest::Approx(1.55));
+    CHECK(camera.clock.now().seconds() == doctest::Approx(1.55));
     CHECK(source.link_status().link == CameraLink::streaming);
     CHECK(source.link_status().detail.empty());
     CHECK(frame.source == "v4l2:/dev/video0");
@@ -144,7 +137,7 @@ TEST_CASE("reconnecting source: an error mid-run closes the session, retries, an
     camera.openings = {{"", {frame_event(), frame_event(2), error_event(gone)}},
                        {"/dev/video0: cannot open: No such file or directory", {}},
                        {"", {frame_event()}}};
-    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
+    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock);
 
     Frame frame;
     CHECK(next_delivery(source, frame) == NextFrame::frame);
@@ -160,9 +153,9 @@ TEST_CASE("reconnecting source: an error mid-run closes the session, retries, an
     CHECK(source.link_status().detail == gone);
     CHECK(camera.open_sessions == 0);  // the broken session was closed at once
 
-    const double lost_at = camera.clock.now_s;
+    const double lost_at = camera.clock.now().seconds();
     CHECK(next_delivery(source, frame) == NextFrame::frame_after_reconnect);
-    CHECK(camera.clock.now_s - lost_at == doctest::Approx(0.5 + 1.0 + 0.05));  // waits restart at the initial one
+    CHECK(camera.clock.now().seconds() - lost_at == doctest::Approx(0.5 + 1.0 + 0.05));  // waits restart at the initial one
     CHECK(source.link_status().link == CameraLink::streaming);
     CHECK(source.counters().reconnects == 1);
     CHECK(source.counters().frames_delivered == 3);
@@ -173,11 +166,11 @@ TEST_CASE("reconnecting source: a camera that stops delivering counts as lost af
     ScriptedCamera camera;
     camera.openings = {{"", {frame_event()}},  // then only timeouts
                        {"", {frame_event()}}};
-    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
+    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock);
 
     Frame frame;
     CHECK(next_delivery(source, frame) == NextFrame::frame);
-    const double last_frame_at = camera.clock.now_s;
+    const double last_frame_at = camera.clock.now().seconds();
     int timeouts = 0;
     while (source.link_status().link == CameraLink::streaming && timeouts < 100) {
         auto next = source.next(frame);
@@ -186,7 +179,7 @@ TEST_CASE("reconnecting source: a camera that stops delivering counts as lost af
         ++timeouts;
     }
     CHECK(timeouts == 6);  // 6 waits of 0.2 s pass the 1 s stall timeout
-    CHECK(camera.clock.now_s - last_frame_at == doctest::Approx(1.2));
+    CHECK(camera.clock.now().seconds() - last_frame_at == doctest::Approx(1.2));
     CHECK(source.link_status().link == CameraLink::lost);
     CHECK(source.link_status().detail == "no frame for 1 s");
     CHECK(camera.open_sessions == 0);
@@ -201,7 +194,7 @@ TEST_CASE("reconnecting source: a device that opens but delivers nothing stays l
     camera.openings = {{"", {frame_event(), error_event("/dev/video0: the device reports an error")}},
                        {"", {}},  // opens, then only timeouts (a loopback device whose writer has gone)
                        {"", {frame_event()}}};
-    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock.live());
+    ReconnectingSource source("v4l2:/dev/video0", test_config(), camera.opener(), camera.clock);
 
     Frame frame;
     CHECK(next_delivery(source, frame) == NextFrame::frame);
@@ -212,17 +205,17 @@ TEST_CASE("reconnecting source: a device that opens but delivers nothing stays l
     while (camera.opens < 2) REQUIRE(source.next(frame).ok());
     CHECK(source.link_status().link == CameraLink::lost);
     CHECK(source.link_status().detail == "opened, waiting for its first frame");
-    const double opened_at = camera.clock.now_s - 0.2;  // the open, then one wait of the poll timeout
+    const double opened_at = camera.clock.now().seconds() - 0.2;  // the open, then one wait of the poll timeout
     while (camera.open_sessions == 1) {
         CHECK(source.link_status().link == CameraLink::lost);
         REQUIRE(source.next(frame).ok());
     }
-    const double closed_at = camera.clock.now_s;
+    const double closed_at = camera.clock.now().seconds();
     CHECK(closed_at - opened_at == doctest::Approx(1.2));  // 6 waits of 0.2 s pass the 1 s stall timeout
     CHECK(source.link_status().detail == "no frame for 1 s");
     // Its waits kept doubling, as nothing streamed: 1 s until the next open, which brings frames.
     CHECK(next_delivery(source, frame) == NextFrame::frame_after_reconnect);
-    CHECK(camera.clock.now_s - closed_at == doctest::Approx(1.0 + 0.05));
+    CHECK(camera.clock.now().seconds() - closed_at == doctest::Approx(1.0 + 0.05));
     CHECK(source.link_status().link == CameraLink::streaming);
     CHECK(source.counters().reconnects == 1);
 }

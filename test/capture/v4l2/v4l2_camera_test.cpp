@@ -111,7 +111,7 @@ TEST_CASE("v4l2: frames from /dev/video0 are grey, in order, on CLOCK_MONOTONIC"
         CHECK(*next == NextFrame::frame);
         CHECK(frame.image.type() == CV_8UC1);
         CHECK(frame.capture_time > previous);
-        CHECK(std::abs(seconds_between(monotonic_now(), frame.capture_time)) < 5.0);
+        CHECK(std::abs(seconds_between(monotonic_clock().now(), frame.capture_time)) < 5.0);
         previous = frame.capture_time;
         ++frames;
     }
@@ -161,7 +161,7 @@ TEST_CASE("v4l2 vivid: the resolution changes with the config; a size the device
         REQUIRE_MESSAGE(frame.ok(), frame.message());
         CHECK(frame->image.cols == width);
         CHECK(frame->image.rows == height);
-        CHECK(std::abs(seconds_between(monotonic_now(), frame->capture_time)) < 5.0);  // CLOCK_MONOTONIC stamps
+        CHECK(std::abs(seconds_between(monotonic_clock().now(), frame->capture_time)) < 5.0);  // CLOCK_MONOTONIC stamps
     }
     config.width = 1000;
     config.height = 600;
