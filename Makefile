@@ -127,10 +127,9 @@ $(LCM_PYTHON): $(LCM_TYPES) $(BUILD)/config.mk
 	$(Q)lcm-gen --python --ppath $(BUILD)/share/python $(LCM_TYPES)
 
 ifeq ($(SANITIZE),)
-# vo/ is the per-frame pipeline: -O3's vectorisation of its small fixed-size products (the bundle adjustment's
-# normal equations, PnP's refinement) took 0.8 ms a frame off KITTI ORB (mean 15.8 -> 15.0 ms, six interleaved runs on
-# an Intel Xeon host), with the trajectory the same byte for byte: no reassociation without -ffast-math, and
-# x86-64's baseline has no FMA to contract into.
+# vo/ is the per-frame pipeline: -O3 vectorises its small fixed-size products (the bundle adjustment's normal
+# equations, PnP's refinement) without changing a trajectory: no reassociation without -ffast-math, and x86-64's
+# baseline has no FMA to contract into (docs/decisions.md).
 $(BUILD)/obj/vo/%.o: CXXFLAGS += -O3
 endif
 
@@ -149,8 +148,10 @@ all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
 test: all
 	KUUPVO_SOURCE_DIR=$(CURDIR) KUUPVO_BUILD=$(BUILD) tools/build/run-tests.sh $(TEST_BIN) $(TEST_ARGS)
 
-# The main job on the built-in default (README): a synthetic drive rendered once, replayed, measured, plotted.
-demo: all
+# The main job on the built-in default (README): a synthetic drive rendered once, replayed, measured, plotted. It
+# builds only the four programs it runs, not the tests, so that a newcomer's first result comes quickly.
+DEMO_BINS := $(KUUPVOD) $(BUILD)/bin/kuupvo-synth $(BUILD)/bin/kuupvo-listen $(BUILD)/bin/kuupvo-eval
+demo: $(LCM_HEADERS) $(DEMO_BINS)
 	tools/demo/run-demo.sh $(BUILD)
 
 # The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale sensitivity": the VO
