@@ -189,8 +189,10 @@ RunResults Kuupvod::run() {
     LoopReporter reporter(notifier, lcm_.get(), results.summary, *budget_, config_.lcm.status_hz, clock_.now());
     VoLoop loop(*ring_reader_, *pipeline_, *budget_, VoLoopSinks{lcm_.get(), results.trajectory, results.summary,
                                                                  reporter},
-                clock_, wheels_.get(), config_.vo.scale.slip.window_s,
-                command_line_.pace == Pace::live ? LatencyOrigin::capture_time : LatencyOrigin::ring_write);
+                clock_,
+                VoLoopOptions{wheels_.get(), config_.vo.scale.slip.window_s,
+                              command_line_.pace == Pace::live ? LatencyOrigin::capture_time
+                                                               : LatencyOrigin::ring_write});
     static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
     log::info(kLog, log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)],
                              " through the frame ring ", config_.frame_ring.name, "; budget ", budget_->budget_ms(),

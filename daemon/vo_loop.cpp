@@ -9,15 +9,13 @@ constexpr const char* kLog = "loop";
 }  // namespace
 
 VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget& budget, VoLoopSinks sinks,
-               Clock& clock, WheelFeed* wheels, double slip_window_s, LatencyOrigin latency_origin)
+               Clock& clock, VoLoopOptions options)
     : ring_(ring),
       pipeline_(pipeline),
       budget_(budget),
       sinks_(sinks),
       clock_(clock),
-      wheels_(wheels),
-      slip_window_s_(slip_window_s),
-      latency_origin_(latency_origin) {
+      options_(options) {
     // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
     budget_.start_at(0);
 }
@@ -45,12 +43,12 @@ void VoLoop::process(std::uint64_t ring_index) {
         reset_for_reconnect_at_ = capture_.reconnected_at;
     }
 
-    if (wheels_) wheels_->feed_until(frame_.capture_time, pipeline_);
+    if (options_.wheels) options_.wheels->feed_until(frame_.capture_time, pipeline_);
     const Timestamp started = clock_.now();
     const vo::Odometry& odometry = pipeline_.process(frame_);
     sinks_.trajectory.add(odometry);
     publish(odometry);
-    const Timestamp origin = latency_origin_ == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
+    const Timestamp origin = options_.latency_origin == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
     const double latency_ms = seconds_between(clock_.now(), origin) * 1e3;
     sinks_.summary.add_latency_ms(latency_ms);
 
@@ -68,8 +66,8 @@ void VoLoop::publish(const vo::Odometry& odometry) {
     const Timestamp now = clock_.now();
     if (auto sent = sinks_.lcm->publish_pose(pose_message(odometry, now)); !sent)
         sinks_.reporter.publish_failed(sent.message(), now);
-    if (wheels_ && odometry.metric && odometry.metric->has_wheel_data) {
-        if (auto sent = sinks_.lcm->publish_slip(slip_message(odometry, now, slip_window_s_)); !sent)
+    if (options_.wheels && odometry.metric && odometry.metric->has_wheel_data) {
+        if (auto sent = sinks_.lcm->publish_slip(slip_message(odometry, now, options_.slip_window_s)); !sent)
             sinks_.reporter.publish_failed(sent.message(), now);
     }
 }

@@ -39,12 +39,18 @@ enum class LatencyOrigin {
     capture_time,  ///< its exposure: a live camera, whose stamps are CLOCK_MONOTONIC as the loop's clock is
 };
 
+/// What the loop feeds the pipeline and how it counts latency.
+struct VoLoopOptions {
+    WheelFeed* wheels = nullptr;  ///< the scale stage's wheel readings (must outlive the loop); nullptr: none
+    double slip_window_s = 0;     ///< vo.scale.slip.window_s, which VO_SLIP reports
+    LatencyOrigin latency_origin = LatencyOrigin::ring_write;
+};
+
 class VoLoop {
 public:
-    /// `ring` is read from its first frame on (ring index 0); `budget` is the reporter's too. `wheels` (nullptr:
-    /// none) feeds the pipeline's scale stage; `slip_window_s` is vo.scale.slip.window_s, for VO_SLIP.
+    /// `ring` is read from its first frame on (ring index 0); `budget` is the reporter's too.
     VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget& budget, VoLoopSinks sinks, Clock& clock,
-           WheelFeed* wheels, double slip_window_s, LatencyOrigin latency_origin);
+           VoLoopOptions options);
 
     /// What the capture thread last said: the camera link for the reports, a reconnection to reset tracking at.
     void update_capture(const CaptureState& capture);
@@ -68,9 +74,7 @@ private:
     FrameBudget& budget_;
     VoLoopSinks sinks_;
     Clock& clock_;
-    WheelFeed* wheels_;
-    double slip_window_s_;
-    LatencyOrigin latency_origin_;
+    VoLoopOptions options_;
 
     Frame frame_;                          ///< reused for every read
     std::uint64_t frames_consumed_ = 0;

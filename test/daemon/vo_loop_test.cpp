@@ -147,7 +147,7 @@ struct LoopRig {
                                                                   clock.now());
         loop = std::make_unique<VoLoop>(*reader, pipeline, *budget,
                                         kuupvo::daemon::VoLoopSinks{lcm.get(), trajectory, summary, *reporter}, clock,
-                                        nullptr, 2.0, latency_origin);
+                                        kuupvo::daemon::VoLoopOptions{nullptr, 2.0, latency_origin});
     }
 
     /// The camera writes frame n into the ring; its dataset time is n * 50 ms.

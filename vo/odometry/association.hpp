@@ -144,7 +144,7 @@ public:
     virtual void reset() = 0;
 };
 
-std::unique_ptr<Association> make_keyframe_matching(OdometryContext context);
+std::unique_ptr<Association> make_keyframe_matching_association(OdometryContext context);
 std::unique_ptr<Association> make_feature_track_association(OdometryContext context);
 
 }  // namespace kuupvo::vo

@@ -51,9 +51,9 @@ struct Pairs {
     int size() const { return static_cast<int>(reference_index.size()); }
 };
 
-class KeyframeMatching final : public Association {
+class KeyframeMatchingAssociation final : public Association {
 public:
-    explicit KeyframeMatching(OdometryContext context) : c_(context), guided_(context.config.matching) {}
+    explicit KeyframeMatchingAssociation(OdometryContext context) : c_(context), guided_(context.config.matching) {}
 
     AssociationRules rules() const override {
         AssociationRules rules;
@@ -108,7 +108,7 @@ private:
     std::vector<cv::DMatch> guided_matches_;
 };
 
-void KeyframeMatching::compute_bearings(ViewFeatures& view) const {
+void KeyframeMatchingAssociation::compute_bearings(ViewFeatures& view) const {
     const auto& keypoints = view.features.keypoints;
     view.bearings.resize(keypoints.size());
     view.valid.assign(keypoints.size(), 0);
@@ -122,7 +122,7 @@ void KeyframeMatching::compute_bearings(ViewFeatures& view) const {
     }
 }
 
-Status KeyframeMatching::find_features(const cv::Mat& image, std::uint64_t sequence, const Pose&, int) {
+Status KeyframeMatchingAssociation::find_features(const cv::Mat& image, std::uint64_t sequence, const Pose&, int) {
     const Status detected = c_.front_end.detect(image, cv::Mat(), current_.features);
     current_.sequence = sequence;
     current_.map_keyframe.reset();
@@ -130,14 +130,14 @@ Status KeyframeMatching::find_features(const cv::Mat& image, std::uint64_t seque
     return detected;
 }
 
-Status KeyframeMatching::associate() {
+Status KeyframeMatchingAssociation::associate() {
     if (!has_reference_) return {};
     const Status matched = c_.matcher.match(reference_.features, current_.features, matches_);
     collect_pairs();
     return matched;
 }
 
-void KeyframeMatching::collect_pairs() {
+void KeyframeMatchingAssociation::collect_pairs() {
     pairs_.clear();
     for (const cv::DMatch& m : matches_) {
         if (!reference_.valid[m.queryIdx] || !current_.valid[m.trainIdx]) continue;
@@ -148,7 +148,7 @@ void KeyframeMatching::collect_pairs() {
     }
 }
 
-void KeyframeMatching::start_reference() {
+void KeyframeMatchingAssociation::start_reference() {
     std::swap(reference_, current_);
     reference_.T_w_c = c_.motion.last_good_T_w_c();
     reference_.map_keyframe.reset();
@@ -157,12 +157,12 @@ void KeyframeMatching::start_reference() {
     has_reference_ = true;
 }
 
-void KeyframeMatching::reset() {
+void KeyframeMatchingAssociation::reset() {
     point_descriptors_.clear();
     has_reference_ = false;
 }
 
-void KeyframeMatching::initial_pair(std::size_t k, KeyframeId reference, std::optional<PointId> point) {
+void KeyframeMatchingAssociation::initial_pair(std::size_t k, KeyframeId reference, std::optional<PointId> point) {
     const int r = pairs_.reference_index[k];
     const int c = pairs_.current_index[k];
     if (!point) {
@@ -174,17 +174,17 @@ void KeyframeMatching::initial_pair(std::size_t k, KeyframeId reference, std::op
     remember_descriptor(*point, c);
 }
 
-void KeyframeMatching::initialised(KeyframeId reference, KeyframeId current, bool adjusted) {
+void KeyframeMatchingAssociation::initialised(KeyframeId reference, KeyframeId current, bool adjusted) {
     reference_.map_keyframe = reference;
     current_.map_keyframe = current;
     if (adjusted) reference_.T_w_c = c_.map.keyframe(reference)->T_w_c;
 }
 
-void KeyframeMatching::remember_descriptor(PointId id, int feature) {
+void KeyframeMatchingAssociation::remember_descriptor(PointId id, int feature) {
     point_descriptors_[id] = current_.features.descriptors.row(feature).clone();
 }
 
-void KeyframeMatching::forget_lost_points() {
+void KeyframeMatchingAssociation::forget_lost_points() {
     // Points removed by the adjustment or gone with the oldest keyframe no longer belong to the reference.
     for (PointId& id : reference_.points) {
         if (id != kNoPoint && c_.map.point(id) == nullptr) id = kNoPoint;
@@ -194,7 +194,7 @@ void KeyframeMatching::forget_lost_points() {
     }
 }
 
-MapCorrespondences KeyframeMatching::map_correspondences(const Pose& predicted_T_w_c) {
+MapCorrespondences KeyframeMatchingAssociation::map_correspondences(const Pose& predicted_T_w_c) {
     // The rotation from the reference comes first: with no baseline, PnP's failure is an in-place turn.
     c_.rotation.estimate(pairs_.reference_bearings, pairs_.current_bearings, rotation_estimate_);
     no_baseline_ = c_.rotation.is_rotation_only(rotation_estimate_);
@@ -247,13 +247,13 @@ MapCorrespondences KeyframeMatching::map_correspondences(const Pose& predicted_T
     return {pnp_points_, pnp_bearings_, pairs_.size()};
 }
 
-void KeyframeMatching::pose_inliers(const std::vector<unsigned char>& inlier_mask) {
+void KeyframeMatchingAssociation::pose_inliers(const std::vector<unsigned char>& inlier_mask) {
     for (std::size_t j = 0; j < pnp_feature_.size(); ++j) {
         if (inlier_mask[j]) current_.points[pnp_feature_[j]] = pnp_point_ids_[j];
     }
 }
 
-std::optional<RotationOnlyPose> KeyframeMatching::rotation_only_pose() {
+std::optional<RotationOnlyPose> KeyframeMatchingAssociation::rotation_only_pose() {
     if (!no_baseline_) return std::nullopt;
     // An in-place turn (or no motion): the rotation from the reference, its position kept.
     const Pose T_cur_ref(rotation_estimate_.R_cur_ref, Eigen::Vector3d::Zero());
@@ -262,7 +262,7 @@ std::optional<RotationOnlyPose> KeyframeMatching::rotation_only_pose() {
     return RotationOnlyPose{reference_.T_w_c * T_cur_ref.inverse(), rotation_estimate_.inliers};
 }
 
-void KeyframeMatching::carry_reference_forward(const std::vector<unsigned char>& keep_point_of_pair) {
+void KeyframeMatchingAssociation::carry_reference_forward(const std::vector<unsigned char>& keep_point_of_pair) {
     for (int k = 0; k < pairs_.size(); ++k) {
         const PointId id = reference_.points[pairs_.reference_index[k]];
         if (keep_point_of_pair[k] && id != kNoPoint && c_.map.point(id) != nullptr) {
@@ -271,7 +271,7 @@ void KeyframeMatching::carry_reference_forward(const std::vector<unsigned char>&
     }
 }
 
-AssociationEvidence KeyframeMatching::keyframe_evidence(bool tracked, const Pose& T_w_c) const {
+AssociationEvidence KeyframeMatchingAssociation::keyframe_evidence(bool tracked, const Pose& T_w_c) const {
     // The median distance of the matches to the keyframe [px], without the rotation since the keyframe when the
     // frame was tracked and vo.keyframe.median_distance_without_rotation is set.
     std::vector<double> distances;
@@ -291,7 +291,7 @@ AssociationEvidence KeyframeMatching::keyframe_evidence(bool tracked, const Pose
     return {pairs_.size(), median_in_place(distances)};
 }
 
-KeyframeOutcome KeyframeMatching::make_keyframe(bool rotation_only) {
+KeyframeOutcome KeyframeMatchingAssociation::make_keyframe(bool rotation_only) {
     KeyframeOutcome outcome;
     outcome.keyframe = true;
     // Without baseline nothing is triangulated: the frame only takes over the reference and its points.
@@ -303,7 +303,7 @@ KeyframeOutcome KeyframeMatching::make_keyframe(bool rotation_only) {
     return outcome;
 }
 
-void KeyframeMatching::make_map_keyframe() {
+void KeyframeMatchingAssociation::make_map_keyframe() {
     Map& map = c_.map;
     if (!reference_.map_keyframe) {
         // The reference became one during a turn: it joins the map now, with the points it carried.
@@ -366,8 +366,8 @@ void KeyframeMatching::make_map_keyframe() {
 
 }  // namespace
 
-std::unique_ptr<Association> make_keyframe_matching(OdometryContext context) {
-    return std::make_unique<KeyframeMatching>(context);
+std::unique_ptr<Association> make_keyframe_matching_association(OdometryContext context) {
+    return std::make_unique<KeyframeMatchingAssociation>(context);
 }
 
 }  // namespace kuupvo::vo

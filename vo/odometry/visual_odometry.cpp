@@ -11,7 +11,7 @@ namespace kuupvo::vo {
 namespace {
 std::unique_ptr<Association> make_association(const PipelineConfig& config, OdometryContext context) {
     if (config.tracking.mode == TrackingMode::feature_tracks) return make_feature_track_association(context);
-    return make_keyframe_matching(context);
+    return make_keyframe_matching_association(context);
 }
 }  // namespace
 
