@@ -4,8 +4,18 @@
 
 namespace kuupvo::daemon {
 
+namespace {
+// Keys that moved, refused with a message naming the new key rather than read with a warning: kuupvod runs
+// unattended, where a warning goes unseen and a config would go on depending on a name that will be dropped, while
+// the error stops it at start, before it opens any device, with the fix in one line.
+constexpr config::MovedKey kMovedKeys[] = {
+    {"vo.tracking.keyframe_below_inliers", "vo.keyframe.below_inliers"},
+    {"vo.tracking.keyframe_below_peak_share", "vo.keyframe.below_peak_share"},
+};
+}  // namespace
+
 Result<KuupvodConfig> config_from_json(const nlohmann::json& document) {
-    return config::read(document, KuupvodConfig{});
+    return config::read(document, KuupvodConfig{}, "", kMovedKeys);
 }
 
 Result<KuupvodConfig> load_config(const std::string& file) {

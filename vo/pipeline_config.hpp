@@ -22,27 +22,17 @@ inline constexpr std::array<config::Name<TrackingMode>, 2> kTrackingModeNames{{
     {"feature_tracks", TrackingMode::feature_tracks},
 }};
 
-/// The "vo.tracking" block: rules of the pipeline itself, beside the keyframe policy's.
+/// The "vo.tracking" block: how the pipeline associates frames.
 struct TrackingConfig {
     /// keyframe_matching: descriptors matched against the reference keyframe (large motion between frames, e.g.
     /// KITTI); feature_tracks: features followed frame to frame and triangulated once their baseline suffices
     /// (a slow rover; the only mode for the klt front-end).
     TrackingMode mode = TrackingMode::feature_tracks;
-    /// A tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the match_ratio rule), so
-    /// that new points are triangulated before the map runs out under fast motion, [0, 100000]; 0 disables it.
-    int keyframe_below_inliers = 100;
-    /// feature_tracks: a tracked frame whose PnP inliers fell below this share of the most any frame had since the
-    /// last keyframe becomes a keyframe (reported as the match_ratio rule), [0, 1]; 0 disables it. The thesis's
-    /// median pixel distance misses the moment on a slow forward drive: the tracks that moved far leave the image,
-    /// and the median over the ones left stays low while the map thins out.
-    double keyframe_below_peak_share = 0.4;
 };
 
 template <class V>
 void describe(V& v, TrackingConfig& c) {
     v.choice("mode", c.mode, kTrackingModeNames);
-    v.field("keyframe_below_inliers", c.keyframe_below_inliers, config::Range<int>{0, 100000});
-    v.field("keyframe_below_peak_share", c.keyframe_below_peak_share, config::Range<double>{0.0, 1.0});
 }
 
 struct PipelineConfig {

@@ -53,8 +53,9 @@ std::string closest_key(std::string_view unknown, const std::set<std::string>& k
 
 }  // namespace detail
 
-JsonReader::JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors)
-    : node_(node), path_(std::move(path)), errors_(errors) {}
+JsonReader::JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors,
+                       std::span<const MovedKey> moved)
+    : node_(node), path_(std::move(path)), errors_(errors), moved_(moved) {}
 
 const nlohmann::json* JsonReader::take(std::string_view key) {
     known_.insert(std::string(key));
@@ -138,6 +139,13 @@ void JsonReader::field(std::string_view key, double& value, Range<double> range)
 void JsonReader::finish() {
     for (const auto& [key, _] : node_.items()) {
         if (known_.count(key)) continue;
+        const std::string path = detail::join_path(path_, key);
+        const auto moved =
+            std::find_if(moved_.begin(), moved_.end(), [&](const MovedKey& m) { return m.from == path; });
+        if (moved != moved_.end()) {
+            errors_.push_back(path + ": this key moved to " + std::string(moved->to));
+            continue;
+        }
         std::string message = "unknown key";
         const std::string suggestion = detail::closest_key(key, known_);
         if (!suggestion.empty()) message += " (did you mean '" + suggestion + "'?)";
@@ -146,7 +154,7 @@ void JsonReader::finish() {
             for (const auto& k : known_) all += (all.empty() ? "" : ", ") + k;
             message += "; known keys here: " + all;
         }
-        errors_.push_back(detail::join_path(path_, key) + ": " + message);
+        errors_.push_back(path + ": " + message);
     }
 }
 

@@ -3,10 +3,12 @@
 //
 // Reading is strict: an unknown key, a wrong type, an out-of-range number or an unknown enum name is an error
 // naming the full path, e.g. "vo.features.orb.n_features: -5 is not in [1, 100000]". A missing key keeps the
-// struct's default. All errors of a document are collected, so one run shows every mistake.
+// struct's default. All errors of a document are collected, so one run shows every mistake. A key that moved
+// (a MovedKey table handed to read()) is refused like any unknown key, with a message naming where it went.
 #include <cmath>
 #include <limits>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,9 +30,17 @@ std::string format_number(T v) {
 }
 }  // namespace detail
 
+/// A key that moved: reading a document that still has `from` fails with "from: this key moved to to". Both are
+/// full paths ("vo.tracking.keyframe_below_inliers").
+struct MovedKey {
+    std::string_view from;
+    std::string_view to;
+};
+
 class JsonReader {
 public:
-    JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors);
+    JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors,
+               std::span<const MovedKey> moved = {});
 
     void field(std::string_view key, bool& value);
     void field(std::string_view key, std::string& value);
@@ -62,7 +72,7 @@ public:
             wrong_type(key, *j, "an object");
             return;
         }
-        JsonReader reader(*j, detail::join_path(path_, key), errors_);
+        JsonReader reader(*j, detail::join_path(path_, key), errors_, moved_);
         describe(reader, sub);
         reader.finish();
     }
@@ -72,7 +82,8 @@ public:
         if (!ok) error(key, message);
     }
 
-    /// Reports the keys that no field asked for. Called once after describe().
+    /// Reports the keys that no field asked for, naming the new place of one that moved. Called once after
+    /// describe().
     void finish();
 
 private:
@@ -83,6 +94,7 @@ private:
     const nlohmann::json& node_;
     std::string path_;
     std::vector<std::string>& errors_;
+    std::span<const MovedKey> moved_;
     std::set<std::string> known_;
 };
 
@@ -114,15 +126,17 @@ private:
     nlohmann::ordered_json& out_;
 };
 
-/// Reads `node` on top of `defaults`; the error lists every problem, one per line.
+/// Reads `node` on top of `defaults`; the error lists every problem, one per line. `moved` lists the keys that
+/// moved, by their full paths under `root_path`.
 template <class S>
-Result<S> read(const nlohmann::json& node, S defaults, const std::string& root_path = "") {
+Result<S> read(const nlohmann::json& node, S defaults, const std::string& root_path = "",
+               std::span<const MovedKey> moved = {}) {
     std::vector<std::string> errors;
     if (!node.is_object()) {
         return make_error((root_path.empty() ? std::string("config") : root_path) + ": expected an object, got " +
                           detail::type_name(node));
     }
-    JsonReader reader(node, root_path, errors);
+    JsonReader reader(node, root_path, errors, moved);
     describe(reader, defaults);
     reader.finish();
     if (errors.empty()) return defaults;

@@ -91,6 +91,20 @@ TEST_CASE("kuupvod config: a bad file names the file and the key path") {
     CHECK(config.message().find("replay.formt: unknown key (did you mean 'format'?)") != std::string::npos);
 }
 
+TEST_CASE("kuupvod config: the keyframe rules that moved from vo.tracking name their new keys") {
+    auto config = kuupvo::daemon::config_from_json(nlohmann::json::parse(
+        R"({"vo": {"tracking": {"keyframe_below_inliers": 50, "keyframe_below_peak_share": 0.5}}})"));
+    REQUIRE_FALSE(config.ok());
+    CHECK(config.message() ==
+          "vo.tracking.keyframe_below_inliers: this key moved to vo.keyframe.below_inliers\n"
+          "vo.tracking.keyframe_below_peak_share: this key moved to vo.keyframe.below_peak_share");
+    auto moved = kuupvo::daemon::config_from_json(
+        nlohmann::json::parse(R"({"vo": {"keyframe": {"below_inliers": 50, "below_peak_share": 0.5}}})"));
+    REQUIRE_MESSAGE(moved.ok(), moved.message());
+    CHECK(moved->vo.keyframe.below_inliers == 50);
+    CHECK(moved->vo.keyframe.below_peak_share == 0.5);
+}
+
 TEST_CASE("kuupvod config: the rover camera config is marked as awaiting calibration") {
     auto config = kuupvo::daemon::load_config(source_path("config/imx219-160.json"));
     REQUIRE(config.ok());

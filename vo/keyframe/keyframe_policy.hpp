@@ -35,6 +35,14 @@ struct KeyframeConfig {
     double firewall_rotation_deg = 25.0;  ///< reset when a motion estimate rotates more than this [deg], (0, 180]
     int min_matches = 30;                 ///< fewer matches than this is a failed frame, [0, 100000]
     int max_failed_frames = 5;            ///< reset when more failed frames than this come in a row, [0, 100000]
+    /// A tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the match_ratio rule), so
+    /// that new points are triangulated before the map runs out under fast motion, [0, 100000]; 0 disables it.
+    int below_inliers = 100;
+    /// feature_tracks: a tracked frame whose PnP inliers fell below this share of the most any frame had since the
+    /// last keyframe becomes a keyframe (reported as the match_ratio rule), [0, 1]; 0 disables it. The thesis's
+    /// median pixel distance misses the moment on a slow forward drive: the tracks that moved far leave the image,
+    /// and the median over the ones left stays low while the map thins out.
+    double below_peak_share = 0.4;
 };
 
 template <class V>
@@ -48,6 +56,8 @@ void describe(V& v, KeyframeConfig& c) {
     v.field("firewall_rotation_deg", c.firewall_rotation_deg, config::Range<double>{1e-3, 180.0});
     v.field("min_matches", c.min_matches, config::Range<int>{0, 100000});
     v.field("max_failed_frames", c.max_failed_frames, config::Range<int>{0, 100000});
+    v.field("below_inliers", c.below_inliers, config::Range<int>{0, 100000});
+    v.field("below_peak_share", c.below_peak_share, config::Range<double>{0.0, 1.0});
 }
 
 enum class KeyframeRule {

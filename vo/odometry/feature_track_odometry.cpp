@@ -409,8 +409,8 @@ void TrackingVisualOdometry::track(const Pose& predicted_T_w_c) {
     const bool translated = tracked && !odometry_.rotation_only;
     if (translated) peak_inliers_since_keyframe_ = std::max(peak_inliers_since_keyframe_, odometry_.inliers);
     const bool map_thinned =
-        odometry_.inliers < config_.tracking.keyframe_below_inliers ||
-        odometry_.inliers < config_.tracking.keyframe_below_peak_share * peak_inliers_since_keyframe_;
+        odometry_.inliers < config_.keyframe.below_inliers ||
+        odometry_.inliers < config_.keyframe.below_peak_share * peak_inliers_since_keyframe_;
     if (translated && !decision.new_keyframe && !decision.reset && map_thinned) {
         decision.new_keyframe = true;
         decision.rule = KeyframeRule::match_ratio;

@@ -479,7 +479,7 @@ void KeyframeVisualOdometry::track() {
     }
     KeyframeDecision decision = policy_.decide(evidence);
     if (tracked && !decision.new_keyframe && !decision.reset && !odometry_.rotation_only &&
-        odometry_.inliers < config_.tracking.keyframe_below_inliers) {
+        odometry_.inliers < config_.keyframe.below_inliers) {
         decision.new_keyframe = true;
         decision.rule = KeyframeRule::match_ratio;
     }

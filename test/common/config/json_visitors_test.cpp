@@ -79,6 +79,19 @@ TEST_CASE("config: every error kind names the full path and what was expected") 
     CHECK(read_error(json::parse(R"({"inner": {"ratio": 1.5}})")) == "vo.inner.ratio: 1.5 is not in [0.0, 1.0]");
 }
 
+TEST_CASE("config: a key that moved is refused with a message naming its new key") {
+    const cfg::MovedKey moved[] = {{"vo.inner.n_feature_count", "vo.inner.n_features"}, {"vo.old", "vo.inner"}};
+    auto r = cfg::read(json::parse(R"({"old": {}, "inner": {"n_feature_count": 10, "n_featurs": 10}})"), Outer{}, "vo",
+                       moved);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.message().find("vo.inner.n_feature_count: this key moved to vo.inner.n_features\n") != std::string::npos);
+    CHECK(r.message().find("vo.old: this key moved to vo.inner") != std::string::npos);
+    // Keys that are not in the table are unknown as before.
+    CHECK(r.message().find("vo.inner.n_featurs: unknown key (did you mean 'n_features'?)") != std::string::npos);
+    auto fine = cfg::read(json::parse(R"({"inner": {"n_features": 10}})"), Outer{}, "vo", moved);
+    CHECK(fine.ok());
+}
+
 TEST_CASE("config: all errors of a document are reported together") {
     const std::string message = read_error(json::parse(R"({"enabled": 1, "bogus": 2, "inner": {"ratio": -1}})"));
     CHECK(message.find("vo.enabled") != std::string::npos);

@@ -136,5 +136,5 @@ TEST_CASE("keyframe config: read strictly with full paths, written back whole") 
     const auto good = cfg::read(nlohmann::json::parse(R"({"median_distance_px": 20})"), vo::KeyframeConfig{});
     REQUIRE(good.ok());
     CHECK(good->median_distance_px == 20.0);
-    CHECK(cfg::write(vo::KeyframeConfig{}).size() == 9);
+    CHECK(cfg::write(vo::KeyframeConfig{}).size() == 11);
 }
