@@ -140,7 +140,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy bench deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy bench config-reference deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -167,6 +167,10 @@ bench: all
 
 sanitize-test:
 	$(MAKE) BUILD=$(BUILD)/sanitize SANITIZE=1 test
+
+# config/README.md: its template with the key tables rendered from the describe() functions (a test checks it).
+config-reference: $(BUILD)/bin/kuupvo-config-reference
+	$(BUILD)/bin/kuupvo-config-reference config/README.md.in config/README.md
 
 # kuupvod installed into a Debian 12 VM (image built once and cached) with systemd and a v4l2loopback camera,
 # checked there (test/system/run-system-test.sh). Needs root; installs qemu, mmdebstrap and the kernel headers when
@@ -201,6 +205,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

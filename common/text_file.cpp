@@ -4,10 +4,20 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <unistd.h>
 
 namespace kuupvo {
+
+Result<std::string> read_text_file(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return make_error(file + ": cannot open for reading");
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    if (in.bad()) return make_error(file + ": read error");
+    return buffer.str();
+}
 
 Status write_text_file(const std::string& file, const std::string& text) {
     std::ofstream out(file, std::ios::binary);

@@ -1,10 +1,13 @@
 #pragma once
-// Writing a whole text file at once, with the error naming the file.
+// Reading and writing a whole text file at once, with the error naming the file.
 #include <string>
 
 #include "common/result.hpp"
 
 namespace kuupvo {
+
+/// The whole of `file`, as it is (no newline conversion).
+Result<std::string> read_text_file(const std::string& file);
 
 /// Writes `text` to `file` as it is (no newline conversion), replacing what was there.
 Status write_text_file(const std::string& file, const std::string& text);

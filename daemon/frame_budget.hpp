@@ -12,35 +12,48 @@
 
 namespace kuupvo::daemon {
 
+/// Each key's meaning, unit and range are in describe() below.
 struct LoadSheddingConfig {
-    bool enabled = false;             ///< lower the VO's load while frames overrun the budget
-    int max_level = 3;                ///< highest level, [1, 10]; the lead maps levels onto fewer features / scale
-    int overruns_to_raise = 3;        ///< consecutive overruns that raise the level by one, [1, 1000]
-    int slack_frames_to_lower = 20;   ///< consecutive frames with slack that lower it by one, [1, 10000]
-    double slack_fraction = 0.7;      ///< a frame has slack when it took less than this share of the budget, [0.05, 1]
+    bool enabled = false;
+    int max_level = 3;
+    int overruns_to_raise = 3;
+    int slack_frames_to_lower = 20;
+    double slack_fraction = 0.7;
 };
 
 template <class V>
 void describe(V& v, LoadSheddingConfig& c) {
-    v.field("enabled", c.enabled);
-    v.field("max_level", c.max_level, config::Range<int>{1, 10});
-    v.field("overruns_to_raise", c.overruns_to_raise, config::Range<int>{1, 1000});
-    v.field("slack_frames_to_lower", c.slack_frames_to_lower, config::Range<int>{1, 10000});
-    v.field("slack_fraction", c.slack_fraction, config::Range<double>{0.05, 1.0});
+    v.field("enabled", c.enabled,
+            config::Doc("lower the VO's load while frames overrun the budget, and restore it when there is slack"));
+    v.field("max_level", c.max_level, config::Range<int>{1, 10},
+            config::Doc("highest shedding level; level L of max M keeps max_features * (1 - L / (2 M)) features (down "
+                        "to half at M)"));
+    v.field("overruns_to_raise", c.overruns_to_raise, config::Range<int>{1, 1000},
+            config::Doc("consecutive overruns that raise the level by one"));
+    v.field("slack_frames_to_lower", c.slack_frames_to_lower, config::Range<int>{1, 10000},
+            config::Doc("consecutive frames with slack that lower it by one"));
+    v.field("slack_fraction", c.slack_fraction, config::Range<double>{0.05, 1.0},
+            config::Doc("a frame has slack when its work took less than this share of the budget"));
 }
 
+/// The "loop" block; each key's meaning, unit and range are in describe() below.
 struct LoopConfig {
-    double budget_ms = 0;   ///< time allowed per frame [ms], [0, 10000]; 0 takes it from the camera rate (1000 / fps)
-    /// threads OpenCV's parallel loops in the VO may use (optical flow, detection, matching), [0, 64]; 0: one per
-    /// core (OpenCV's default), 1: the VO loop's own thread only
+    double budget_ms = 0;
     int threads = 0;
     LoadSheddingConfig load_shedding;
 };
 
 template <class V>
 void describe(V& v, LoopConfig& c) {
-    v.field("budget_ms", c.budget_ms, config::Range<double>{0.0, 10000.0});
-    v.field("threads", c.threads, config::Range<int>{0, 64});
+    v.field("budget_ms", c.budget_ms, config::Range<double>{0.0, 10000.0},
+            config::Doc("time allowed per frame; 0 takes it from the source's frame rate (1000 / fps: a dataset's "
+                        "timestamps, a video's container, `capture.fps`)")
+                .unit("ms"));
+    v.field("threads", c.threads, config::Range<int>{0, 64},
+            config::Doc("threads OpenCV's parallel loops in the VO may use (optical flow, detection, matching): 0 one "
+                        "per core (OpenCV's default), 1 the VO loop's own thread only. On the rover, leave cores for "
+                        "the navigation stack; `make bench` measures the gain per front-end (bench/results.md). "
+                        "Applied at a SIGHUP reload too"));
     v.section("load_shedding", c.load_shedding);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The whole configuration of kuupvod: one block per module, each described beside its own struct. This is the
-// one place where a config document is read (config/README.md documents every key).
+// one place where a config document is read. config/README.md's key tables are rendered from the describe()
+// functions (`make config-reference`).
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -27,52 +28,101 @@ inline constexpr std::array<config::Name<log::Level>, 5> kLogLevelNames{{
 }};
 
 struct LogConfig {
-    log::Level level = log::Level::info;  ///< lowest level written to stderr
+    log::Level level = log::Level::info;
 };
 
 template <class V>
 void describe(V& v, LogConfig& c) {
-    v.choice("level", c.level, kLogLevelNames);
+    v.choice("level", c.level, kLogLevelNames, config::Doc("lowest level written to stderr"));
 }
 
 /// The shared-memory ring the capture thread writes every frame into (ipc/frame_ring). Its slots are sized from
 /// the camera's image size.
 struct FrameRingConfig {
-    std::string name = "/kuupvo-frames";  ///< POSIX shm name: /dev/shm/kuupvo-frames
-    int slots = 8;                        ///< frames the ring holds, [2, 64]
+    std::string name = "/kuupvo-frames";
+    int slots = 8;
 };
 
 template <class V>
 void describe(V& v, FrameRingConfig& c) {
-    v.field("name", c.name);
-    v.field("slots", c.slots, config::Range<int>{2, 64});
+    v.field("name", c.name,
+            config::Doc("POSIX shared-memory name, one leading slash and no other: the ring is "
+                        "`/dev/shm/kuupvo-frames`. Give each concurrent kuupvod its own"));
+    v.field("slots", c.slots, config::Range<int>{2, 64}, config::Doc("frames the ring holds"));
     const std::string problem = ipc::ring_name_problem(c.name);
     v.check(problem.empty(), "name", problem);
 }
 
+/// Each block's paragraph, and each key's meaning, unit and range, are in the describe() functions.
 struct KuupvodConfig {
     LogConfig log;
-    CameraCalibration camera;        ///< used when the source brings no calibration of its own
-    capture::CaptureConfig capture;  ///< the live camera source
+    CameraCalibration camera;
+    capture::CaptureConfig capture;
     capture::ReplayConfig replay;
     FrameRingConfig frame_ring;
-    LoopConfig loop;                 ///< the VO loop's budget per frame and its load shedding
+    LoopConfig loop;
     vo::PipelineConfig vo;
     ipc::LcmConfig lcm;
-    WheelOdometryConfig wheel_odometry;  ///< where the scale estimator's wheel readings come from (vo.scale)
+    WheelOdometryConfig wheel_odometry;
 };
 
 template <class V>
 void describe(V& v, KuupvodConfig& c) {
-    v.section("log", c.log);
-    v.section("camera", c.camera);
-    v.section("capture", c.capture);
-    v.section("replay", c.replay);
-    v.section("frame_ring", c.frame_ring);
-    v.section("loop", c.loop);
-    v.section("vo", c.vo);
-    v.section("lcm", c.lcm);
-    v.section("wheel_odometry", c.wheel_odometry);
+    v.section("log", c.log, config::Doc("What kuupvod writes to stderr, which journald keeps under systemd."));
+    v.section("camera", c.camera,
+              config::Doc("The camera's calibration, used when the frame source brings none of its own (a live camera, "
+                          "an image folder, a video). Dataset calibrations (KITTI calib.txt, EuRoC sensor.yaml, "
+                          "kuupvo-synth camera.json) take precedence."));
+    v.section("capture", c.capture,
+              config::Doc("The camera kuupvod runs when it is started without `--replay` (as the systemd unit does). "
+                          "The source does not need the camera at start: a device that is missing, refuses to open or "
+                          "stops delivering is reopened with the backoff of `capture.retry`, while kuupvod keeps "
+                          "running, tells systemd it is ready, keeps its watchdog fed and reports `camera lost` (with "
+                          "the reason) in the sd_notify `STATUS=` line and in VO_STATUS (`STATE_CAMERA_LOST`). When "
+                          "frames come back after a loss, tracking restarts with a firewall reset (the pose stays "
+                          "continuous, `reset_counter` rises). The camera block must hold the calibration of the mode "
+                          "asked for here: `capture.width` x `capture.height` must equal `camera.width` x "
+                          "`camera.height`, and a device that settles on another size is refused (and retried) with a "
+                          "message naming both. Which mode of the rover's IMX219-160 to ask for: [IMX219-160 modes on "
+                          "a Jetson](#imx219-160-modes-on-a-jetson-v4l2-rg10), below the tables."));
+    v.section("replay", c.replay, config::Doc("Replaying a recorded dataset (`kuupvod --replay PATH`)."));
+    v.section("frame_ring", c.frame_ring,
+              config::Doc("The shared-memory ring (`ipc/frame_ring`) into which the capture thread writes every frame; "
+                          "the VO loop reads the newest frame from it, and other processes (a recorder, a preview) may "
+                          "map it read-only. Each slot holds one image of the camera's size (grey, or BGR when "
+                          "`replay.colour_to_grey` is false). A ring of the same geometry left by an earlier run is "
+                          "taken over (its readers follow the new generation); kuupvod refuses to start when another "
+                          "live process still writes the ring. The ring is left in place at exit, so that readers stay "
+                          "attached across restarts."));
+    v.section("loop", c.loop,
+              config::Doc("The VO loop's budget per frame and its load shedding (DESIGN.md: the budgeted loop). The "
+                          "loop always takes the newest frame; the frames it had no time for are dropped and counted "
+                          "(`frames_dropped` in VO_STATUS), and a frame whose work took longer than the budget counts "
+                          "as an overrun. At `--pace fast` no frame is dropped (each is written once the last is "
+                          "taken), but overruns are still counted. `loop.*` changes apply at SIGHUP without a "
+                          "restart."));
+    v.section("vo", c.vo,
+              config::Doc("The VO pipeline. Pixel thresholds [px] apply at the image centre of the working image "
+                          "(after undistortion and downscaling); the geometry works on unit bearing vectors, so the "
+                          "same values serve the pinhole and the 160 degree fisheye."));
+    v.section("lcm", c.lcm,
+              config::Doc("Poses and health on LCM (`ipc/lcm/*.lcm`): `kuupvo.pose_t` for every processed frame, "
+                          "`kuupvo.status_t` at `lcm.status_hz`, and optionally each pose again as libbot's "
+                          "`bot_core.pose_t`. The URL is, in order: `--lcm-url`, `lcm.url`, `$LCM_DEFAULT_URL`, "
+                          "`udpm://239.255.76.67:7667?ttl=0` (multicast that stays on this host). A URL LCM cannot "
+                          "open stops kuupvod at start; a failed publication later is counted and warned about "
+                          "(rate-limited), and the loop goes on. Only `lcm.status_hz` changes at SIGHUP; the rest "
+                          "needs a restart."));
+    v.section("wheel_odometry", c.wheel_odometry,
+              config::Doc("Where the wheel readings for `vo.scale` come from. A replayed dataset's are in "
+                          "`wheel_odometry.txt` in its folder (kuupvo-synth writes one): `# ` comment lines, then one "
+                          "reading per line, `<timestamp [s]> <distance [m]>`, the timestamp on the clock of the "
+                          "dataset's frames (its `times.txt`), strictly increasing, and the distance the rover "
+                          "centre's cumulative path length from the encoders (the mean of the left and right wheels, "
+                          "so an in-place turn adds nothing). Readings need not come one per frame: the estimator "
+                          "interpolates. Live, the rover's controller publishes `kuupvo.wheel_odometry_t` "
+                          "(`ipc/lcm/wheel_odometry_t.lcm`: distance and/or velocity, per-side speeds, a quality flag) "
+                          "on `lcm.channels.wheel_odometry`, stamped with `CLOCK_MONOTONIC`."));
 }
 
 /// Reads a config document over the built-in defaults.

@@ -26,16 +26,17 @@ inline constexpr std::array<config::Name<WheelOdometrySource>, 4> kWheelOdometry
     {"none", WheelOdometrySource::none},
 }};
 
+/// The "wheel_odometry" block; its meaning is in describe() below.
 struct WheelOdometryConfig {
-    /// auto: in replay the dataset's wheel_odometry.txt when it has one (else none), live kuupvo.wheel_odometry_t
-    /// on LCM; dataset: the file, an error when it is missing; lcm: the LCM channel (needs lcm.enabled); none: the
-    /// scale comes from the camera height alone
     WheelOdometrySource source = WheelOdometrySource::automatic;
 };
 
 template <class V>
 void describe(V& v, WheelOdometryConfig& c) {
-    v.choice("source", c.source, kWheelOdometrySourceNames);
+    v.choice("source", c.source, kWheelOdometrySourceNames,
+             config::Doc("`auto`: in replay the dataset's `wheel_odometry.txt` when it has one (else none), live the "
+                         "LCM channel; `dataset`: the file, an error when it is missing; `lcm`: the LCM channel "
+                         "(needs `lcm.enabled`); `none`: the scale comes from the camera height alone"));
 }
 
 class WheelFeed {

@@ -18,17 +18,22 @@ inline constexpr std::array<config::Name<ReplayFormat>, 7> kReplayFormatNames{{
     {"synthetic", ReplayFormat::synthetic},  ///< kuupvo-synth output: image_0/, times.txt, camera.json
 }};
 
+/// The "replay" block; each key's meaning, unit and range are in describe() below.
 struct ReplayConfig {
-    ReplayFormat format = ReplayFormat::automatic;  ///< layout of the replay path; auto detects it
-    double fps = 20.0;        ///< frame rate [Hz] for layouts without timestamps (image folder, video without them)
-    bool colour_to_grey = true;  ///< convert colour images to grey when reading (the pipeline works on grey)
+    ReplayFormat format = ReplayFormat::automatic;
+    double fps = 20.0;
+    bool colour_to_grey = true;
 };
 
 template <class V>
 void describe(V& v, ReplayConfig& c) {
-    v.choice("format", c.format, kReplayFormatNames);
-    v.field("fps", c.fps, config::Range<double>{0.1, 1000.0});
-    v.field("colour_to_grey", c.colour_to_grey);
+    v.choice("format", c.format, kReplayFormatNames,
+             config::Doc("layout of the replay path; `auto` detects it (`synthetic`: a kuupvo-synth output folder)"));
+    v.field("fps", c.fps, config::Range<double>{0.1, 1000.0},
+            config::Doc("frame rate for layouts without timestamps (an image folder, a video without them)")
+                .unit("Hz"));
+    v.field("colour_to_grey", c.colour_to_grey,
+            config::Doc("convert colour images to grey on reading (the pipeline works on grey)"));
 }
 
 }  // namespace kuupvo::capture

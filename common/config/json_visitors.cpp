@@ -1,8 +1,8 @@
 #include "common/config/json_visitors.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
+
+#include "common/text_file.hpp"
 
 namespace kuupvo::config {
 namespace detail {
@@ -71,21 +71,21 @@ void JsonReader::wrong_type(std::string_view key, const nlohmann::json& j, const
     error(key, std::string("expected ") + expected + ", got " + detail::type_name(j) + " (" + j.dump() + ")");
 }
 
-void JsonReader::field(std::string_view key, bool& value) {
+void JsonReader::field(std::string_view key, bool& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_boolean()) return wrong_type(key, *j, "true or false");
     value = j->get<bool>();
 }
 
-void JsonReader::field(std::string_view key, std::string& value) {
+void JsonReader::field(std::string_view key, std::string& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_string()) return wrong_type(key, *j, "a string");
     value = j->get<std::string>();
 }
 
-void JsonReader::field(std::string_view key, std::vector<double>& value) {
+void JsonReader::field(std::string_view key, std::vector<double>& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_array()) return wrong_type(key, *j, "an array of numbers");
@@ -97,7 +97,7 @@ void JsonReader::field(std::string_view key, std::vector<double>& value) {
     value = std::move(out);
 }
 
-void JsonReader::field(std::string_view key, std::vector<std::string>& value) {
+void JsonReader::field(std::string_view key, std::vector<std::string>& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_array()) return wrong_type(key, *j, "an array of strings");
@@ -109,7 +109,7 @@ void JsonReader::field(std::string_view key, std::vector<std::string>& value) {
     value = std::move(out);
 }
 
-void JsonReader::field(std::string_view key, int& value, Range<int> range) {
+void JsonReader::field(std::string_view key, int& value, Range<int> range, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     // 3.0 is accepted as an integer; 3.5 is not.
@@ -124,7 +124,7 @@ void JsonReader::field(std::string_view key, int& value, Range<int> range) {
     value = static_cast<int>(v);
 }
 
-void JsonReader::field(std::string_view key, double& value, Range<double> range) {
+void JsonReader::field(std::string_view key, double& value, Range<double> range, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_number()) return wrong_type(key, *j, "a number");
@@ -173,12 +173,9 @@ Result<nlohmann::json> parse_text(const std::string& text, const std::string& or
 }
 
 Result<nlohmann::json> parse_file(const std::string& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return make_error(file + ": cannot open for reading");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.bad()) return make_error(file + ": read error");
-    return parse_text(buffer.str(), file);
+    auto text = read_text_file(file);
+    if (!text) return text.error();
+    return parse_text(*text, file);
 }
 
 }  // namespace kuupvo::config

@@ -42,15 +42,15 @@ public:
     JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors,
                std::span<const MovedKey> moved = {});
 
-    void field(std::string_view key, bool& value);
-    void field(std::string_view key, std::string& value);
-    void field(std::string_view key, std::vector<double>& value);
-    void field(std::string_view key, std::vector<std::string>& value);
-    void field(std::string_view key, int& value, Range<int> range);
-    void field(std::string_view key, double& value, Range<double> range);
+    void field(std::string_view key, bool& value, const Doc& = {});
+    void field(std::string_view key, std::string& value, const Doc& = {});
+    void field(std::string_view key, std::vector<double>& value, const Doc& = {});
+    void field(std::string_view key, std::vector<std::string>& value, const Doc& = {});
+    void field(std::string_view key, int& value, Range<int> range, const Doc& = {});
+    void field(std::string_view key, double& value, Range<double> range, const Doc& = {});
 
     template <class E, class Table>
-    void choice(std::string_view key, E& value, const Table& table) {
+    void choice(std::string_view key, E& value, const Table& table, const Doc& = {}) {
         const nlohmann::json* j = take(key);
         if (!j) return;
         if (!j->is_string()) {
@@ -65,7 +65,7 @@ public:
     }
 
     template <class S>
-    void section(std::string_view key, S& sub) {
+    void section(std::string_view key, S& sub, const Doc& = {}) {
         const nlohmann::json* j = take(key);
         if (!j) return;
         if (!j->is_object()) {
@@ -104,19 +104,19 @@ public:
     explicit JsonWriter(nlohmann::ordered_json& out) : out_(out) { out_ = nlohmann::json::object(); }
 
     template <class T>
-    void field(std::string_view key, const T& value) {
+    void field(std::string_view key, const T& value, const Doc& = {}) {
         out_[std::string(key)] = value;
     }
     template <class T, class R>
-    void field(std::string_view key, const T& value, Range<R>) {
+    void field(std::string_view key, const T& value, Range<R>, const Doc& = {}) {
         out_[std::string(key)] = value;
     }
     template <class E, class Table>
-    void choice(std::string_view key, const E& value, const Table& table) {
+    void choice(std::string_view key, const E& value, const Table& table, const Doc& = {}) {
         out_[std::string(key)] = std::string(name_of(value, table));
     }
     template <class S>
-    void section(std::string_view key, S& sub) {
+    void section(std::string_view key, S& sub, const Doc& = {}) {
         JsonWriter writer(out_[std::string(key)]);
         describe(writer, sub);
     }

@@ -31,21 +31,22 @@ inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 /// LCM limits channel names to 63 bytes.
 inline constexpr std::size_t kMaxLcmChannelLength = 63;
 
+/// The channels of the "lcm" block; each key's meaning is in describe() below.
 struct LcmChannelsConfig {
-    std::string pose = "VO_POSE";          ///< kuupvo.pose_t, one per processed frame
-    std::string status = "VO_STATUS";      ///< kuupvo.status_t, 1-2 Hz
-    std::string bot_core_pose = "POSE";    ///< bot_core.pose_t, when lcm.bot_core_pose is on
-    std::string slip = "VO_SLIP";          ///< kuupvo.slip_t, one per processed frame while wheel odometry comes
-    std::string wheel_odometry = "WHEEL_ODOMETRY";  ///< kuupvo.wheel_odometry_t, read (wheel_odometry.source)
+    std::string pose = "VO_POSE";
+    std::string status = "VO_STATUS";
+    std::string bot_core_pose = "POSE";
+    std::string slip = "VO_SLIP";
+    std::string wheel_odometry = "WHEEL_ODOMETRY";
 };
 
+/// The "lcm" block; each key's meaning, unit and range are in describe() below.
 struct LcmConfig {
-    bool enabled = true;           ///< publish on LCM at all; false: no LCM instance is made (offline replays)
-    std::string url;               ///< LCM provider URL; empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
+    bool enabled = true;
+    std::string url;  // empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
     LcmChannelsConfig channels;
-    bool bot_core_pose = false;    ///< also publish each pose as libbot's bot_core.pose_t
-    double status_hz = 1.0;        ///< status messages per second [Hz], [0.1, 10] (DESIGN: 1-2 Hz); the daemon's
-                                   ///< pace for kuupvo.status_t and sd_notify STATUS lines
+    bool bot_core_pose = false;
+    double status_hz = 1.0;
 };
 
 namespace detail {
@@ -55,14 +56,19 @@ inline const std::string kChannelRule = "must be 1 to 63 characters";
 
 template <class V>
 void describe(V& v, LcmChannelsConfig& c) {
-    v.field("pose", c.pose);
-    v.field("status", c.status);
-    v.field("bot_core_pose", c.bot_core_pose);
+    v.field("pose", c.pose, config::Doc("channel of `kuupvo.pose_t`, one per processed frame"));
+    v.field("status", c.status, config::Doc("channel of `kuupvo.status_t`, at `lcm.status_hz`"));
+    v.field("bot_core_pose", c.bot_core_pose,
+            config::Doc("channel of the `bot_core.pose_t` copy, when `lcm.bot_core_pose` is on"));
     v.check(detail::valid_channel(c.pose), "pose", detail::kChannelRule);
     v.check(detail::valid_channel(c.status), "status", detail::kChannelRule);
     v.check(detail::valid_channel(c.bot_core_pose), "bot_core_pose", detail::kChannelRule);
-    v.field("slip", c.slip);
-    v.field("wheel_odometry", c.wheel_odometry);
+    v.field("slip", c.slip,
+            config::Doc("channel of `kuupvo.slip_t`, one per processed frame while wheel odometry comes in "
+                        "(`vo.scale.slip`)"));
+    v.field("wheel_odometry", c.wheel_odometry,
+            config::Doc("channel kuupvod reads `kuupvo.wheel_odometry_t` from when `wheel_odometry.source` is `lcm` "
+                        "(or `auto` live)"));
     v.check(detail::valid_channel(c.slip), "slip", detail::kChannelRule);
     v.check(detail::valid_channel(c.wheel_odometry), "wheel_odometry", detail::kChannelRule);
     const std::string* names[] = {&c.pose, &c.status, &c.bot_core_pose, &c.slip, &c.wheel_odometry};
@@ -74,11 +80,18 @@ void describe(V& v, LcmChannelsConfig& c) {
 
 template <class V>
 void describe(V& v, LcmConfig& c) {
-    v.field("enabled", c.enabled);
-    v.field("url", c.url);
+    v.field("enabled", c.enabled, config::Doc("publish at all; `false` makes no LCM instance (offline replays)"));
+    v.field("url", c.url,
+            config::Doc("LCM provider URL, e.g. `udpm://239.255.76.67:7667?ttl=0`, `memq://`, "
+                        "`file:///tmp/vo.lcmlog?mode=w`; empty: `$LCM_DEFAULT_URL`, else the default above"));
     v.section("channels", c.channels);
-    v.field("bot_core_pose", c.bot_core_pose);
-    v.field("status_hz", c.status_hz, config::Range<double>{0.1, 10.0});
+    v.field("bot_core_pose", c.bot_core_pose,
+            config::Doc("also publish each pose as libbot's `bot_core.pose_t` (utime = capture time; velocities and "
+                        "accelerations zero)"));
+    v.field("status_hz", c.status_hz, config::Range<double>{0.1, 10.0},
+            config::Doc("status messages per second (the design asks for 1-2 Hz); also the rate of the sd_notify "
+                        "`STATUS=` lines")
+                .unit("Hz"));
 }
 
 /// The URL to open: the configured one, else $LCM_DEFAULT_URL, else kDefaultLcmUrl.

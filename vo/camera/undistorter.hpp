@@ -15,22 +15,25 @@
 
 namespace kuupvo::vo {
 
-/// The "vo.undistort" block.
+/// The "vo.undistort" block; each key's meaning, unit and range are in describe() below.
 struct UndistortConfig {
-    int width = 0;   ///< output image width [px], 0..16384; 0 keeps the camera's width
-    int height = 0;  ///< output image height [px], 0..16384; 0 keeps the camera's height
-    /// Horizontal field of view of the virtual pinhole [deg], 0..170; 0 keeps the camera's own focal lengths.
+    int width = 0;
+    int height = 0;
     double horizontal_fov_deg = 0;
-    /// Focal length of the virtual pinhole [px], 0..1e5; when set it overrides horizontal_fov_deg. 0: unset.
     double focal_px = 0;
 };
 
 template <class V>
 void describe(V& v, UndistortConfig& c) {
-    v.field("width", c.width, config::Range<int>{0, 16384});
-    v.field("height", c.height, config::Range<int>{0, 16384});
-    v.field("horizontal_fov_deg", c.horizontal_fov_deg, config::Range<double>{0.0, 170.0});
-    v.field("focal_px", c.focal_px, config::Range<double>{0.0, 1e5});
+    v.field("width", c.width, config::Range<int>{0, 16384},
+            config::Doc("virtual pinhole width; 0 keeps the camera's width").unit("px"));
+    v.field("height", c.height, config::Range<int>{0, 16384},
+            config::Doc("virtual pinhole height; 0 keeps the camera's height").unit("px"));
+    v.field("horizontal_fov_deg", c.horizontal_fov_deg, config::Range<double>{0.0, 170.0},
+            config::Doc("horizontal field of view of the virtual pinhole; 0 keeps the camera's own focal lengths")
+                .unit("deg"));
+    v.field("focal_px", c.focal_px, config::Range<double>{0.0, 1e5},
+            config::Doc("focal length of the virtual pinhole; overrides the field of view when not 0").unit("px"));
     v.check(c.horizontal_fov_deg == 0 || c.horizontal_fov_deg >= 1, "horizontal_fov_deg",
             "must be 0 (keep the camera's focal length) or at least 1 degree");
 }

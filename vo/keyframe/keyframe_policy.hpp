@@ -20,44 +20,59 @@
 
 namespace kuupvo::vo {
 
+/// The "vo.keyframe" block; each key's meaning, unit and range are in describe() below.
 struct KeyframeConfig {
-    double median_distance_px = 35.0;     ///< new keyframe above this median match distance [px], (0, 10000]
-    /// The median distance counts only what the translation moved each match: the angle between its bearing and
-    /// its keyframe bearing turned by the rotation since the keyframe, times the focal length. A turn alone then
-    /// makes no keyframe (it gives no baseline to triangulate); the map's thinning still does (match_ratio). False:
-    /// the raw pixel distance, as in the thesis. On the pinhole square under the ceiling light (280 frames) the raw
-    /// distance made a keyframe at every frame of the turns, 134 in all, against 32; the ATE was the same.
+    double median_distance_px = 35.0;
     bool median_distance_without_rotation = true;
-    double min_match_ratio = 0.1;         ///< new keyframe below this inlier ratio, [0, 1]
-    double scale_error_factor = 3.0;      ///< new keyframe when the translation exceeds the recent mean this many times, [1, 1000]
-    int scale_history = 5;                ///< frames in that recent mean (the rule waits for a full history), [1, 1000]
-    int max_track_length = 120;           ///< new keyframe after this many frames since the last one, [1, 100000]
-    double firewall_rotation_deg = 25.0;  ///< reset when a motion estimate rotates more than this [deg], (0, 180]
-    int min_matches = 30;                 ///< fewer matches than this is a failed frame, [0, 100000]
-    int max_failed_frames = 5;            ///< reset when more failed frames than this come in a row, [0, 100000]
-    /// A tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the match_ratio rule), so
-    /// that new points are triangulated before the map runs out under fast motion, [0, 100000]; 0 disables it.
+    double min_match_ratio = 0.1;
+    double scale_error_factor = 3.0;
+    int scale_history = 5;
+    int max_track_length = 120;
+    double firewall_rotation_deg = 25.0;
+    int min_matches = 30;
+    int max_failed_frames = 5;
     int below_inliers = 100;
-    /// feature_tracks: a tracked frame whose PnP inliers fell below this share of the most any frame had since the
-    /// last keyframe becomes a keyframe (reported as the match_ratio rule), [0, 1]; 0 disables it. The thesis's
-    /// median pixel distance misses the moment on a slow forward drive: the tracks that moved far leave the image,
-    /// and the median over the ones left stays low while the map thins out.
     double below_peak_share = 0.4;
 };
 
 template <class V>
 void describe(V& v, KeyframeConfig& c) {
-    v.field("median_distance_px", c.median_distance_px, config::Range<double>{1e-3, 10000.0});
-    v.field("median_distance_without_rotation", c.median_distance_without_rotation);
-    v.field("min_match_ratio", c.min_match_ratio, config::Range<double>{0.0, 1.0});
-    v.field("scale_error_factor", c.scale_error_factor, config::Range<double>{1.0, 1000.0});
-    v.field("scale_history", c.scale_history, config::Range<int>{1, 1000});
-    v.field("max_track_length", c.max_track_length, config::Range<int>{1, 100000});
-    v.field("firewall_rotation_deg", c.firewall_rotation_deg, config::Range<double>{1e-3, 180.0});
-    v.field("min_matches", c.min_matches, config::Range<int>{0, 100000});
-    v.field("max_failed_frames", c.max_failed_frames, config::Range<int>{0, 100000});
-    v.field("below_inliers", c.below_inliers, config::Range<int>{0, 100000});
-    v.field("below_peak_share", c.below_peak_share, config::Range<double>{0.0, 1.0});
+    v.field("median_distance_px", c.median_distance_px, config::Range<double>{1e-3, 10000.0},
+            config::Doc("new keyframe when the median pixel distance of the matches to the keyframe exceeds this")
+                .unit("px"));
+    v.field("median_distance_without_rotation", c.median_distance_without_rotation,
+            config::Doc("that distance counts only what the translation moved each match: the angle between its "
+                        "bearing and its keyframe bearing turned by the rotation since the keyframe, times the focal "
+                        "length. A turn alone then makes no keyframe (it gives no baseline to triangulate), while the "
+                        "map's thinning still does (`min_match_ratio`, `below_inliers`); `false`: the raw pixel "
+                        "distance, as in the thesis, which makes a keyframe at every frame of a turn")
+                .tuned_on("kuupvo-synth pinhole square"));
+    v.field("min_match_ratio", c.min_match_ratio, config::Range<double>{0.0, 1.0},
+            config::Doc("new keyframe when inlier matches / all matches falls below this"));
+    v.field("scale_error_factor", c.scale_error_factor, config::Range<double>{1.0, 1000.0},
+            config::Doc("new keyframe when this frame's translation exceeds the recent mean this many times"));
+    // 1000 at most: KeyframePolicy keeps the history in a fixed ring of that size.
+    v.field("scale_history", c.scale_history, config::Range<int>{1, 1000},
+            config::Doc("frames in that recent mean (the rule waits for a full history)"));
+    v.field("max_track_length", c.max_track_length, config::Range<int>{1, 100000},
+            config::Doc("new keyframe after this many frames since the last one"));
+    v.field("firewall_rotation_deg", c.firewall_rotation_deg, config::Range<double>{1e-3, 180.0},
+            config::Doc("firewall reset when one motion estimate rotates more than this").unit("deg"));
+    v.field("min_matches", c.min_matches, config::Range<int>{0, 100000},
+            config::Doc("fewer matches than this is a failed frame"));
+    v.field("max_failed_frames", c.max_failed_frames, config::Range<int>{0, 100000},
+            config::Doc("firewall reset when more failed frames than this come in a row"));
+    v.field("below_inliers", c.below_inliers, config::Range<int>{0, 100000},
+            config::Doc("a tracked frame with fewer PnP inliers than this becomes a keyframe (reported as the "
+                        "`match_ratio` rule), so that new points are triangulated before the map runs out under fast "
+                        "motion; 0 disables it"));
+    v.field("below_peak_share", c.below_peak_share, config::Range<double>{0.0, 1.0},
+            config::Doc("`feature_tracks`: a tracked frame whose PnP inliers fell below this share of the most any "
+                        "frame had since the last keyframe becomes a keyframe (reported as the `match_ratio` rule); "
+                        "0 disables it. The median pixel distance misses the moment on a slow forward drive: the "
+                        "tracks that moved far leave the image, and the median over the ones left stays low while "
+                        "the map thins out")
+                .tuned_on("kuupvo-synth fisheye square"));
 }
 
 enum class KeyframeRule {

@@ -19,27 +19,41 @@
 
 namespace kuupvo::vo {
 
+/// The "vo.ba" block; each key's meaning, unit and range are in describe() below.
 struct BundleAdjustmentConfig {
-    bool enabled = true;          ///< run the local bundle adjustment at keyframes
-    int window_keyframes = 7;     ///< keyframes in the map's sliding window, [2, 100]
-    int fixed_keyframes = 2;      ///< oldest window poses held fixed (the gauge), [1, 100]
-    int max_iterations = 10;      ///< Levenberg-Marquardt iterations at most, [1, 1000]
-    double huber_px = 1.5;        ///< Huber loss threshold [px], (0, 100]
-    double outlier_px = 4.0;      ///< observations erring by more after the adjustment are removed [px], (0, 1000]
-    bool hold_window_scale = true;  ///< hold the window's scale (its keyframes' path length) where it was
-    double window_scale_stiffness_px = 1000.0;  ///< that prior's weight: px of residual per 100 % of length, (0, 1e9]
+    bool enabled = true;
+    int window_keyframes = 7;
+    int fixed_keyframes = 2;
+    int max_iterations = 10;
+    double huber_px = 1.5;
+    double outlier_px = 4.0;
+    bool hold_window_scale = true;
+    double window_scale_stiffness_px = 1000.0;
 };
 
 template <class V>
 void describe(V& v, BundleAdjustmentConfig& c) {
-    v.field("enabled", c.enabled);
-    v.field("window_keyframes", c.window_keyframes, config::Range<int>{2, 100});
-    v.field("fixed_keyframes", c.fixed_keyframes, config::Range<int>{1, 100});
-    v.field("max_iterations", c.max_iterations, config::Range<int>{1, 1000});
-    v.field("huber_px", c.huber_px, config::Range<double>{1e-3, 100.0});
-    v.field("outlier_px", c.outlier_px, config::Range<double>{1e-3, 1000.0});
-    v.field("hold_window_scale", c.hold_window_scale);
-    v.field("window_scale_stiffness_px", c.window_scale_stiffness_px, config::Range<double>{1e-3, 1e9});
+    v.field("enabled", c.enabled, config::Doc("run the local bundle adjustment at each keyframe"));
+    v.field("window_keyframes", c.window_keyframes, config::Range<int>{2, 100},
+            config::Doc("keyframes in the window (and in the local map)"));
+    v.field("fixed_keyframes", c.fixed_keyframes, config::Range<int>{1, 100},
+            config::Doc("oldest window poses held fixed: they hold the monocular gauge (pose and scale)"));
+    v.field("max_iterations", c.max_iterations, config::Range<int>{1, 1000},
+            config::Doc("Levenberg-Marquardt iterations at most"));
+    v.field("huber_px", c.huber_px, config::Range<double>{1e-3, 100.0}, config::Doc("Huber loss threshold").unit("px"));
+    v.field("outlier_px", c.outlier_px, config::Range<double>{1e-3, 1000.0},
+            config::Doc("observations erring by more after the adjustment are removed from the map").unit("px"));
+    v.field("hold_window_scale", c.hold_window_scale,
+            config::Doc("a prior holds the length of the path through the window's keyframes where it was before "
+                        "the adjustment. Bearings cannot see the scale, and without it the two fixed poses' baseline "
+                        "alone sets it: when the window slides, a short or poorly adjusted pair can rescale every free "
+                        "keyframe at once")
+                .tuned_on("kuupvo-synth drives"));
+    v.field("window_scale_stiffness_px", c.window_scale_stiffness_px, config::Range<double>{1e-3, 1e9},
+            config::Doc("that prior's weight: residual in pixels (as the bearings') per 100 % change of the path "
+                        "length")
+                .unit("px")
+                .tuned_on("kuupvo-synth drives"));
     v.check(c.fixed_keyframes < c.window_keyframes, "fixed_keyframes", "must be smaller than window_keyframes");
 }
 

@@ -18,33 +18,39 @@
 
 namespace kuupvo::vo {
 
+/// Each key's meaning and range are in describe() below.
 struct ClaheConfig {
     bool enabled = false;
-    double clip_limit = 2.0;  ///< contrast limit per tile, relative to a flat histogram, 0.1..100
-    int tiles = 8;            ///< tiles across and down the image, 1..64
+    double clip_limit = 2.0;
+    int tiles = 8;
 };
 
 template <class V>
 void describe(V& v, ClaheConfig& c) {
-    v.field("enabled", c.enabled);
-    v.field("clip_limit", c.clip_limit, config::Range<double>{0.1, 100.0});
-    v.field("tiles", c.tiles, config::Range<int>{1, 64});
+    v.field("enabled", c.enabled,
+            config::Doc("contrast-limited adaptive histogram equalisation (CLAHE), for dark scenes"));
+    v.field("clip_limit", c.clip_limit, config::Range<double>{0.1, 100.0},
+            config::Doc("contrast limit per tile, relative to a flat histogram"));
+    v.field("tiles", c.tiles, config::Range<int>{1, 64}, config::Doc("tiles across and down the image"));
 }
 
-/// The "vo.preprocess" block.
+/// The "vo.preprocess" block; each key's meaning and range are in describe() below.
 struct PreprocessConfig {
-    /// Resample into the virtual pinhole of vo.undistort; false keeps the camera's own projection (the pipeline
-    /// then works on bearings through the camera model). Off by default: a 160 degree fisheye resampled into a
-    /// pinhole stretches its rim, where a rover sees most of the ground moving, and tracks there were lost sooner.
     bool undistort = false;
-    double downscale = 1.0;  ///< output size = input size / downscale (applied within the undistortion), 1..8
+    double downscale = 1.0;
     ClaheConfig clahe;
 };
 
 template <class V>
 void describe(V& v, PreprocessConfig& c) {
-    v.field("undistort", c.undistort);
-    v.field("downscale", c.downscale, config::Range<double>{1.0, 8.0});
+    v.field("undistort", c.undistort,
+            config::Doc("resample each image into the virtual pinhole of `vo.undistort`; `false` keeps the camera's "
+                        "own projection, and the pipeline works on bearings through the camera model. Off by "
+                        "default: a 160 degree fisheye resampled into a pinhole stretches its rim, where a rover sees "
+                        "most of the ground moving, and tracks there were lost sooner")
+                .tuned_on("kuupvo-synth drives"));
+    v.field("downscale", c.downscale, config::Range<double>{1.0, 8.0},
+            config::Doc("working image size = camera size / downscale (applied within the undistortion)"));
     v.section("clahe", c.clahe);
 }
 
