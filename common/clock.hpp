@@ -2,6 +2,7 @@
 // The one clock interface (DESIGN.md: time is a parameter). Everything that reads the time or waits takes a Clock&:
 // vo's stage times, the daemon's loop and capture thread, the live sources' retry backoff. The process uses
 // monotonic_clock() (CLOCK_MONOTONIC, the clock of live frames); tests drive a FakeClock.
+#include <cmath>
 #include <cstdint>
 
 #include "common/timestamp.hpp"
@@ -25,7 +26,7 @@ public:
     explicit FakeClock(Timestamp start = {}) : now_(start) {}
     Timestamp now() override { return now_; }
     void sleep_for(double seconds) override {
-        if (seconds > 0) advance_ns(static_cast<std::int64_t>(seconds * 1e9));
+        if (seconds > 0) advance_ns(std::llround(seconds * 1e9));
     }
     void advance_ns(std::int64_t ns) { now_.ns += ns; }
     void set(Timestamp t) { now_ = t; }

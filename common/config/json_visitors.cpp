@@ -1,8 +1,8 @@
 #include "common/config/json_visitors.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
+
+#include "common/text_file.hpp"
 
 namespace kuupvo::config {
 namespace detail {
@@ -53,8 +53,9 @@ std::string closest_key(std::string_view unknown, const std::set<std::string>& k
 
 }  // namespace detail
 
-JsonReader::JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors)
-    : node_(node), path_(std::move(path)), errors_(errors) {}
+JsonReader::JsonReader(const nlohmann::json& node, std::string path, std::vector<std::string>& errors,
+                       std::span<const MovedKey> moved)
+    : node_(node), path_(std::move(path)), errors_(errors), moved_(moved) {}
 
 const nlohmann::json* JsonReader::take(std::string_view key) {
     known_.insert(std::string(key));
@@ -70,21 +71,21 @@ void JsonReader::wrong_type(std::string_view key, const nlohmann::json& j, const
     error(key, std::string("expected ") + expected + ", got " + detail::type_name(j) + " (" + j.dump() + ")");
 }
 
-void JsonReader::field(std::string_view key, bool& value) {
+void JsonReader::field(std::string_view key, bool& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_boolean()) return wrong_type(key, *j, "true or false");
     value = j->get<bool>();
 }
 
-void JsonReader::field(std::string_view key, std::string& value) {
+void JsonReader::field(std::string_view key, std::string& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_string()) return wrong_type(key, *j, "a string");
     value = j->get<std::string>();
 }
 
-void JsonReader::field(std::string_view key, std::vector<double>& value) {
+void JsonReader::field(std::string_view key, std::vector<double>& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_array()) return wrong_type(key, *j, "an array of numbers");
@@ -96,7 +97,7 @@ void JsonReader::field(std::string_view key, std::vector<double>& value) {
     value = std::move(out);
 }
 
-void JsonReader::field(std::string_view key, std::vector<std::string>& value) {
+void JsonReader::field(std::string_view key, std::vector<std::string>& value, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_array()) return wrong_type(key, *j, "an array of strings");
@@ -108,7 +109,7 @@ void JsonReader::field(std::string_view key, std::vector<std::string>& value) {
     value = std::move(out);
 }
 
-void JsonReader::field(std::string_view key, int& value, Range<int> range) {
+void JsonReader::field(std::string_view key, int& value, Range<int> range, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     // 3.0 is accepted as an integer; 3.5 is not.
@@ -123,7 +124,7 @@ void JsonReader::field(std::string_view key, int& value, Range<int> range) {
     value = static_cast<int>(v);
 }
 
-void JsonReader::field(std::string_view key, double& value, Range<double> range) {
+void JsonReader::field(std::string_view key, double& value, Range<double> range, const Doc&) {
     const nlohmann::json* j = take(key);
     if (!j) return;
     if (!j->is_number()) return wrong_type(key, *j, "a number");
@@ -138,6 +139,13 @@ void JsonReader::field(std::string_view key, double& value, Range<double> range)
 void JsonReader::finish() {
     for (const auto& [key, _] : node_.items()) {
         if (known_.count(key)) continue;
+        const std::string path = detail::join_path(path_, key);
+        const auto moved =
+            std::find_if(moved_.begin(), moved_.end(), [&](const MovedKey& m) { return m.from == path; });
+        if (moved != moved_.end()) {
+            errors_.push_back(path + ": this key moved to " + std::string(moved->to));
+            continue;
+        }
         std::string message = "unknown key";
         const std::string suggestion = detail::closest_key(key, known_);
         if (!suggestion.empty()) message += " (did you mean '" + suggestion + "'?)";
@@ -146,7 +154,7 @@ void JsonReader::finish() {
             for (const auto& k : known_) all += (all.empty() ? "" : ", ") + k;
             message += "; known keys here: " + all;
         }
-        errors_.push_back(detail::join_path(path_, key) + ": " + message);
+        errors_.push_back(path + ": " + message);
     }
 }
 
@@ -165,12 +173,9 @@ Result<nlohmann::json> parse_text(const std::string& text, const std::string& or
 }
 
 Result<nlohmann::json> parse_file(const std::string& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return make_error(file + ": cannot open for reading");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.bad()) return make_error(file + ": read error");
-    return parse_text(buffer.str(), file);
+    auto text = read_text_file(file);
+    if (!text) return text.error();
+    return parse_text(*text, file);
 }
 
 }  // namespace kuupvo::config
