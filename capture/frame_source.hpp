@@ -17,17 +17,17 @@ namespace kuupvo::capture {
 /// What a successful next() produced. Fatal problems (a file vanished) are the Result's error; a live source never
 /// fails for a lost device, it reports the loss in link_status() and retries.
 enum class NextFrame {
-    frame,          ///< `frame` holds a new image
-    end_of_stream,  ///< a finite source is exhausted; every later call says the same
-    no_frame_yet,   ///< a live source waited its timeout (or is reconnecting) without an image; call again
+    frame,                  ///< `frame` holds a new image
+    end_of_stream,          ///< a finite source is exhausted; every later call says the same
+    no_frame_yet,           ///< a live source waited its timeout (or is reconnecting) without an image; call again
     frame_after_reconnect,  ///< `frame` holds the first image since the camera came back: restart tracking from it
 };
 
 /// Whether a live source has its camera. Replay sources are always `streaming`.
 enum class CameraLink {
-    streaming,    ///< the device is open and delivering
-    waiting,      ///< never opened yet: the device is missing or refused, retrying with backoff
-    lost,         ///< was streaming, then failed (unplugged, ENODEV, EIO): retrying with backoff
+    streaming,  ///< the device is open and delivering
+    waiting,    ///< never opened yet: the device is missing or refused, retrying with backoff
+    lost,       ///< was streaming, then failed (unplugged, ENODEV, EIO): retrying with backoff
 };
 
 /// A live source's state for sd_notify STATUS and the LCM status message.

@@ -37,8 +37,8 @@ bool parse_level(std::string_view name, Level& out) {
 void write(Level lvl, std::string_view category, std::string_view message) {
     if (lvl < g_level.load() || lvl == Level::off) return;
     const std::lock_guard<std::mutex> lock(g_write_mutex);
-    std::fprintf(stderr, "kuupvo %s [%.*s] %.*s\n", level_name(lvl), static_cast<int>(category.size()),
-                 category.data(), static_cast<int>(message.size()), message.data());
+    std::fprintf(stderr, "kuupvo %s [%.*s] %.*s\n", level_name(lvl), static_cast<int>(category.size()), category.data(),
+                 static_cast<int>(message.size()), message.data());
 }
 
 bool Throttle::allow(double now_s, std::uint64_t& suppressed) {

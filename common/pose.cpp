@@ -46,9 +46,7 @@ Pose Pose::inverse() const {
 
 Pose Pose::operator*(const Pose& other) const { return Pose(q_ * other.q_, q_ * other.t_ + t_); }
 
-double Pose::rotation_angle() const {
-    return 2.0 * std::atan2(q_.vec().norm(), std::abs(q_.w()));
-}
+double Pose::rotation_angle() const { return 2.0 * std::atan2(q_.vec().norm(), std::abs(q_.w())); }
 
 Pose Pose::interpolate(const Pose& a, const Pose& b, double s) {
     return Pose(a.q_.slerp(s, b.q_), (1.0 - s) * a.t_ + s * b.t_);

@@ -17,21 +17,33 @@ inline Error make_error(std::string message) { return Error{std::move(message)};
 template <class T>
 class [[nodiscard]] Result {
 public:
-    Result(T value) : data_(std::move(value)) {}          // NOLINT: implicit by design, as std::expected
-    Result(Error error) : data_(std::move(error)) {}      // NOLINT
+    Result(T value) : data_(std::move(value)) {}      // NOLINT: implicit by design, as std::expected
+    Result(Error error) : data_(std::move(error)) {}  // NOLINT
 
     bool ok() const { return std::holds_alternative<T>(data_); }
     explicit operator bool() const { return ok(); }
 
-    T& value() & { assert(ok()); return std::get<T>(data_); }
-    const T& value() const& { assert(ok()); return std::get<T>(data_); }
-    T&& value() && { assert(ok()); return std::get<T>(std::move(data_)); }
+    T& value() & {
+        assert(ok());
+        return std::get<T>(data_);
+    }
+    const T& value() const& {
+        assert(ok());
+        return std::get<T>(data_);
+    }
+    T&& value() && {
+        assert(ok());
+        return std::get<T>(std::move(data_));
+    }
     T* operator->() { return &value(); }
     const T* operator->() const { return &value(); }
     T& operator*() & { return value(); }
     const T& operator*() const& { return value(); }
 
-    const Error& error() const { assert(!ok()); return std::get<Error>(data_); }
+    const Error& error() const {
+        assert(!ok());
+        return std::get<Error>(data_);
+    }
     /// The error's message, or an empty string when there is none (handy in test and log messages).
     std::string message() const { return ok() ? std::string() : error().message; }
 
@@ -43,11 +55,14 @@ template <>
 class [[nodiscard]] Result<void> {
 public:
     Result() = default;
-    Result(Error error) : error_(std::move(error)) {}     // NOLINT
+    Result(Error error) : error_(std::move(error)) {}  // NOLINT
 
     bool ok() const { return !error_.has_value(); }
     explicit operator bool() const { return ok(); }
-    const Error& error() const { assert(!ok()); return *error_; }
+    const Error& error() const {
+        assert(!ok());
+        return *error_;
+    }
     std::string message() const { return ok() ? std::string() : error().message; }
 
 private:

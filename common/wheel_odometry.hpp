@@ -7,10 +7,10 @@
 namespace kuupvo {
 
 struct WheelOdometrySample {
-    Timestamp time;          ///< when the encoders were read, on the frames' clock (CLOCK_MONOTONIC live,
-                             ///< the dataset's clock in replay)
-    double distance_m = 0;   ///< cumulative path length of the rover's centre since the encoders started [m]:
-                             ///< the mean of the left and right wheels, so an in-place turn adds nothing
+    Timestamp time;         ///< when the encoders were read, on the frames' clock (CLOCK_MONOTONIC live,
+                            ///< the dataset's clock in replay)
+    double distance_m = 0;  ///< cumulative path length of the rover's centre since the encoders started [m]:
+                            ///< the mean of the left and right wheels, so an in-place turn adds nothing
 };
 
 }  // namespace kuupvo

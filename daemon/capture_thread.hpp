@@ -27,15 +27,15 @@ namespace kuupvo::daemon {
 
 /// What the capture thread knows besides the frames: its camera link, where it stands, how it ended.
 struct CaptureState {
-    std::uint64_t frames_written = 0;     ///< frames written into the ring so far
+    std::uint64_t frames_written = 0;  ///< frames written into the ring so far
     /// Answers of the source without a frame (a live camera missing, reconnecting or between frames): the thread
     /// is alive while the camera is away, which keeps the systemd watchdog fed.
     std::uint64_t camera_waits = 0;
-    capture::CameraLinkStatus link;       ///< the source's camera link (replay: always streaming)
+    capture::CameraLinkStatus link;  ///< the source's camera link (replay: always streaming)
     /// Ring index of the first frame after the camera came back; the VO loop resets tracking when it reaches it.
     std::optional<std::uint64_t> reconnected_at;
-    bool finished = false;                ///< the source ended, failed, or the thread was stopped
-    Status end;                           ///< a source or ring error that ended it; ok otherwise
+    bool finished = false;  ///< the source ended, failed, or the thread was stopped
+    Status end;             ///< a source or ring error that ended it; ok otherwise
 };
 
 /// Wake-ups between the capture thread and the VO loop. Every wait also ends on stop() and after its timeout, so

@@ -35,8 +35,7 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& arg = args[i];
         auto value = [&](const char* what) -> Result<std::string> {
-            if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
-                return make_error(arg + " needs " + what);
+            if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0) return make_error(arg + " needs " + what);
             return args[++i];
         };
         if (arg == "--help" || arg == "-h") {
@@ -52,10 +51,10 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
         } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory" || arg == "--summary-json") {
             auto v = value("a path");
             if (!v) return v.error();
-            (arg == "--config"         ? out.config_file
-             : arg == "--replay"       ? out.replay_path
-             : arg == "--trajectory"   ? out.trajectory_file
-                                       : out.summary_json_file) = *v;
+            (arg == "--config"       ? out.config_file
+             : arg == "--replay"     ? out.replay_path
+             : arg == "--trajectory" ? out.trajectory_file
+                                     : out.summary_json_file) = *v;
         } else if (arg == "--pace") {
             auto v = value("fast or realtime");
             if (!v) return v.error();

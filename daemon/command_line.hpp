@@ -16,12 +16,12 @@ enum class Pace {
 };
 
 struct CommandLine {
-    std::string config_file;        ///< empty: built-in defaults
+    std::string config_file;  ///< empty: built-in defaults
     bool print_config = false;
     bool help = false;
-    std::string replay_path;        ///< a dataset folder or video; empty: live camera
-    Pace pace = Pace::fast;         ///< Pace::live when there is no replay path
-    std::string trajectory_file;    ///< where to write the estimated trajectory; empty: none
+    std::string replay_path;      ///< a dataset folder or video; empty: live camera
+    Pace pace = Pace::fast;       ///< Pace::live when there is no replay path
+    std::string trajectory_file;  ///< where to write the estimated trajectory; empty: none
     TrajectoryFormat trajectory_format = TrajectoryFormat::tum;
     std::string summary_json_file;  ///< where to write the run summary as JSON at the end; empty: none
     std::string lcm_url;            ///< overrides lcm.url; empty: the config's

@@ -11,8 +11,8 @@
 namespace kuupvo::daemon {
 
 struct ConfigChanges {
-    std::vector<std::string> live;           ///< changed key paths the daemon applies now
-    std::vector<std::string> need_restart;   ///< changed key paths that take effect at the next start
+    std::vector<std::string> live;          ///< changed key paths the daemon applies now
+    std::vector<std::string> need_restart;  ///< changed key paths that take effect at the next start
     bool empty() const { return live.empty() && need_restart.empty(); }
 };
 

@@ -58,10 +58,10 @@ void describe(V& v, LoopConfig& c) {
 }
 
 struct LoopCounters {
-    std::int64_t captured = 0;    ///< frames the loop saw at its source: processed + dropped (+ the one in work)
-    std::int64_t processed = 0;   ///< frames whose work finished
-    std::int64_t dropped = 0;     ///< frames skipped because a newer one had arrived when the loop was free
-    std::int64_t overruns = 0;    ///< processed frames whose work took longer than the budget
+    std::int64_t captured = 0;   ///< frames the loop saw at its source: processed + dropped (+ the one in work)
+    std::int64_t processed = 0;  ///< frames whose work finished
+    std::int64_t dropped = 0;    ///< frames skipped because a newer one had arrived when the loop was free
+    std::int64_t overruns = 0;   ///< processed frames whose work took longer than the budget
 };
 
 class FrameBudget {

@@ -37,8 +37,9 @@ std::string joined(const std::vector<std::string>& items) {
 Result<std::unique_ptr<capture::FrameSource>> open_camera(const KuupvodConfig& config) {
     const capture::CaptureConfig& capture = config.capture;
     if (capture.kind == capture::CaptureKind::replay) {
-        return make_error("capture.kind is replay: give --replay PATH to replay a dataset, or set capture.kind to "
-                          "v4l2 or libcamera to run a camera");
+        return make_error(
+            "capture.kind is replay: give --replay PATH to replay a dataset, or set capture.kind to "
+            "v4l2 or libcamera to run a camera");
     }
     // The calibration belongs to one camera mode (config/README.md: IMX219-160 modes).
     if (capture.width != config.camera.width || capture.height != config.camera.height) {
@@ -53,7 +54,8 @@ Result<std::unique_ptr<capture::FrameSource>> open_camera(const KuupvodConfig& c
 Status check_ring_unclaimed(const std::string& name, Timestamp now) {
     auto reader = ipc::FrameRingReader::open(name);
     if (reader && (*reader)->writer_alive(now.ns, kRingWriterTimeoutNs)) {
-        return make_error("frame_ring.name: " + name + " is being written by another running process (another "
+        return make_error("frame_ring.name: " + name +
+                          " is being written by another running process (another "
                           "kuupvod?): stop it, or give this one a frame_ring.name of its own");
     }
     return {};
@@ -70,8 +72,8 @@ std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const Kuu
 /// with some backends only).
 void use_opencv_threads(int threads) {
     cv::setNumThreads(threads == 0 ? -1 : threads);
-    log::info(kLog, log::str("OpenCV's parallel loops use ", cv::getNumThreads(), " thread(s) (loop.threads ", threads,
-                             ")"));
+    log::info(kLog,
+              log::str("OpenCV's parallel loops use ", cv::getNumThreads(), " thread(s) (loop.threads ", threads, ")"));
 }
 
 void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLoop& loop, LoopReporter& reporter) {
@@ -98,17 +100,16 @@ void reload_config(const CommandLine& command_line, KuupvodConfig& running, VoLo
     reporter.set_status_hz(fresh->lcm.status_hz);
     log::info(kLog, "SIGHUP: reloaded " + file +
                         (changes.live.empty() ? "" : "; applied now: " + joined(changes.live)) +
-                        (changes.need_restart.empty() ? ""
-                                                      : "; these take effect only after a restart: " +
-                                                            joined(changes.need_restart)));
+                        (changes.need_restart.empty()
+                             ? ""
+                             : "; these take effect only after a restart: " + joined(changes.need_restart)));
     log::set_level(fresh->log.level);
     if (fresh->loop.threads != running.loop.threads) use_opencv_threads(fresh->loop.threads);
     running = with_live_part(running, *fresh);
 }
 }  // namespace
 
-Result<std::unique_ptr<Kuupvod>> Kuupvod::create(KuupvodConfig config, const CommandLine& command_line,
-                                                 Clock& clock) {
+Result<std::unique_ptr<Kuupvod>> Kuupvod::create(KuupvodConfig config, const CommandLine& command_line, Clock& clock) {
     std::unique_ptr<Kuupvod> daemon(new Kuupvod(std::move(config), command_line, clock));
     if (auto opened = daemon->open_source(); !opened) return opened.error();
     if (auto opened = daemon->open_outputs(); !opened) return opened.error();
@@ -125,8 +126,9 @@ Status Kuupvod::open_source() {
         calibration_ = *own;
         log::info(kLog, "using the calibration that comes with " + source_->name());
     } else if (!config_.camera.calibrated) {
-        log::warn(kLog, "the camera block holds placeholder intrinsics (camera.calibrated is false): poses will be "
-                        "wrong until the camera is calibrated");
+        log::warn(kLog,
+                  "the camera block holds placeholder intrinsics (camera.calibrated is false): poses will be "
+                  "wrong until the camera is calibrated");
     }
     auto pipeline = vo::Pipeline::create(calibration_, config_.vo, clock_);
     if (!pipeline) return pipeline.error();
@@ -174,7 +176,8 @@ Status Kuupvod::open_outputs() {
         if (!feed) return feed.error();
         wheels_ = std::move(*feed);
         log::info(kLog, "metric scale from the camera height (" + std::to_string(config_.vo.scale.camera_height_m) +
-                            " m)" + (wheels_ ? " and wheel odometry from " + wheels_->name() : " alone: no wheel odometry"));
+                            " m)" +
+                            (wheels_ ? " and wheel odometry from " + wheels_->name() : " alone: no wheel odometry"));
     }
     return {};
 }
@@ -187,16 +190,15 @@ RunResults Kuupvod::run() {
     use_opencv_threads(config_.loop.threads);
 
     LoopReporter reporter(notifier, lcm_.get(), results.summary, *budget_, config_.lcm.status_hz, clock_.now());
-    VoLoop loop(*ring_reader_, *pipeline_, *budget_, VoLoopSinks{lcm_.get(), results.trajectory, results.summary,
-                                                                 reporter},
-                clock_,
+    VoLoop loop(*ring_reader_, *pipeline_, *budget_,
+                VoLoopSinks{lcm_.get(), results.trajectory, results.summary, reporter}, clock_,
                 VoLoopOptions{wheels_.get(), config_.vo.scale.slip.window_s,
                               command_line_.pace == Pace::live ? LatencyOrigin::capture_time
                                                                : LatencyOrigin::ring_write});
     static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
-    log::info(kLog, log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)],
-                             " through the frame ring ", config_.frame_ring.name, "; budget ", budget_->budget_ms(),
-                             " ms per frame"));
+    log::info(kLog,
+              log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)], " through the frame ring ",
+                       config_.frame_ring.name, "; budget ", budget_->budget_ms(), " ms per frame"));
 
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line_.progress);

@@ -22,8 +22,8 @@ LoopReporter::LoopReporter(SystemdNotifier& notifier, ipc::LcmPublisher* lcm, Ru
       started_(started),
       period_(started) {}
 
-void LoopReporter::frame_processed(const vo::Odometry& odometry, const std::string& untracked_reason,
-                                   double latency_ms, Timestamp now) {
+void LoopReporter::frame_processed(const vo::Odometry& odometry, const std::string& untracked_reason, double latency_ms,
+                                   Timestamp now) {
     const vo::OutputPose out = vo::output_pose(odometry);
     if (out.state != vo::TrackingState::tracking && !untracked_reason.empty()) {
         // Why frames are not tracked (a wrong calibration, too little texture) must show, but not once a frame.
@@ -51,7 +51,8 @@ void LoopReporter::note_scale(const vo::Odometry& odometry, Timestamp) {
     if (metric.awaiting_scale) {
         summary_.add_awaiting_scale();
         if (frames_awaiting_scale_++ == 0)
-            log::info(kLog, log::str("frame ", odometry.sequence, ": tracking; its pose waits for the scale's first "
+            log::info(kLog, log::str("frame ", odometry.sequence,
+                                     ": tracking; its pose waits for the scale's first "
                                      "measurement (vo.scale.first_scale_wait_s at most)"));
     } else if (frames_awaiting_scale_ > 0 && odometry.has_pose) {
         log::info(kLog, log::str("frame ", odometry.sequence, ": poses go out at ", metric.metres_per_unit,

@@ -73,9 +73,9 @@ private:
     int last_inliers_ = 0;
     std::string last_keyframe_rule_;
     std::optional<vo::MetricOdometry> last_scale_;
-    std::uint64_t frames_awaiting_scale_ = 0;      ///< tracked frames withheld so far for want of a first scale
-    std::optional<Timestamp> slip_started_;        ///< capture time of the first frame of the slip episode on
-    Timestamp last_slip_frame_;                    ///< capture time of the last frame seen slipping
+    std::uint64_t frames_awaiting_scale_ = 0;  ///< tracked frames withheld so far for want of a first scale
+    std::optional<Timestamp> slip_started_;    ///< capture time of the first frame of the slip episode on
+    Timestamp last_slip_frame_;                ///< capture time of the last frame seen slipping
 
     std::uint64_t publish_failures_ = 0;
     log::Throttle publish_warnings_{5.0};

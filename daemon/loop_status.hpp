@@ -29,7 +29,9 @@ public:
     /// The mean of each stage over the period's frames [ms]; zeros for an empty period.
     vo::StageTimes mean_stage_ms() const;
     /// Mean and largest latency of the period's frames [ms]; 0 for an empty period.
-    double mean_latency_ms() const { return latency_count_ ? latency_sum_ms_ / static_cast<double>(latency_count_) : 0.0; }
+    double mean_latency_ms() const {
+        return latency_count_ ? latency_sum_ms_ / static_cast<double>(latency_count_) : 0.0;
+    }
     double max_latency_ms() const { return latency_max_ms_; }
     /// Frames processed per second from the period's start to `now`; 0 for an empty period.
     double fps(Timestamp now) const;

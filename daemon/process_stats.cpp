@@ -69,7 +69,9 @@ Result<ProcessUsage> ProcessStats::sample(Timestamp now) {
 
 double process_cpu_seconds() {
     const rusage usage = own_usage();
-    const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    const auto seconds = [](const timeval& t) {
+        return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
     return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 

@@ -15,7 +15,7 @@ Result<double> cpu_seconds_from_proc_stat(const std::string& text, long ticks_pe
 Result<std::int64_t> rss_bytes_from_proc_statm(const std::string& text, long page_size);
 
 struct ProcessUsage {
-    double cpu_percent = 0;   ///< CPU time over the period as a share of one core [%]; 0 on the first sample
+    double cpu_percent = 0;  ///< CPU time over the period as a share of one core [%]; 0 on the first sample
     std::int64_t rss_bytes = 0;
 };
 
@@ -32,9 +32,9 @@ private:
 
 /// What the whole process used over a run.
 struct ProcessTotals {
-    double wall_seconds = 0;         ///< the run's duration [s]
-    double cpu_seconds = 0;          ///< user + system CPU time of the process over the run, all threads [s]
-    std::int64_t peak_rss_bytes = 0; ///< the largest resident set the process had [bytes]
+    double wall_seconds = 0;          ///< the run's duration [s]
+    double cpu_seconds = 0;           ///< user + system CPU time of the process over the run, all threads [s]
+    std::int64_t peak_rss_bytes = 0;  ///< the largest resident set the process had [bytes]
 };
 
 /// The process's user + system CPU time since it started, all threads (getrusage) [s].

@@ -27,7 +27,8 @@ SampleStats DurationStats::stats() const {
     s.stddev = std::sqrt(m2_ / static_cast<double>(count_));
     // Nearest rank: the bin holding the k-th smallest sample, k = ceil(p * count), read at its geometric centre.
     const auto percentile = [&](double p) {
-        const auto k = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_))));
+        const auto k =
+            std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_))));
         std::uint64_t seen = 0;
         std::size_t bin = 0;
         for (; bin + 1 < kBins; ++bin) {
@@ -144,8 +145,9 @@ std::string RunSummary::report() const {
     }
     const SampleStats latency = latency_stats();
     if (latency.count > 0) {
-        std::snprintf(line, sizeof line, "  latency           %.2f ms median, %.2f ms p99 (frame to pose publication)\n",
-                      latency.median, latency.p99);
+        std::snprintf(line, sizeof line,
+                      "  latency           %.2f ms median, %.2f ms p99 (frame to pose publication)\n", latency.median,
+                      latency.p99);
         out << line;
     }
     if (process_.wall_seconds > 0) {
@@ -174,18 +176,16 @@ nlohmann::ordered_json RunSummary::to_json() const {
                  {"budget_ms", budget_ms_}};
     j["frames"] = frames_;
     j["images_skipped"] = source_counters_.images_skipped;
-    j["tracking"] = {{"tracked", tracked_},
-                     {"lost", lost_},
-                     {"initialising", initialising_},
-                     {"awaiting_scale", awaiting_scale_},
-                     {"with_pose", with_pose_},
-                     {"keyframes", keyframes_},
+    j["tracking"] = {{"tracked", tracked_},           {"lost", lost_},
+                     {"initialising", initialising_}, {"awaiting_scale", awaiting_scale_},
+                     {"with_pose", with_pose_},       {"keyframes", keyframes_},
                      {"firewall_resets", resets_}};
     nlohmann::ordered_json rules = nlohmann::ordered_json::object();
     for (const auto& [rule, count] : keyframes_by_rule()) rules[rule] = count;
     j["tracking"]["keyframes_by_rule"] = rules;
     nlohmann::ordered_json stages;
-    for (const vo::Stage stage : vo::kStages) stages[std::string(vo::stage_name(stage))] = stats_json(stage_stats(stage));
+    for (const vo::Stage stage : vo::kStages)
+        stages[std::string(vo::stage_name(stage))] = stats_json(stage_stats(stage));
     j["stage_ms"] = stages;
     j["latency_ms"] = stats_json(latency_stats());
     j["process"] = {{"wall_s", process_.wall_seconds},
@@ -200,7 +200,8 @@ nlohmann::ordered_json RunSummary::to_json() const {
                       {"relative_sigma", scale_->relative_sigma},
                       {"wheel_odometry", wheel_source_}};
         nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
-        for (const auto& [start, end] : slip_episodes_) episodes.push_back({{"start_s", start.seconds()}, {"end_s", end.seconds()}});
+        for (const auto& [start, end] : slip_episodes_)
+            episodes.push_back({{"start_s", start.seconds()}, {"end_s", end.seconds()}});
         j["scale"]["slip_episodes"] = episodes;
     }
     return j;

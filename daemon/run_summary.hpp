@@ -5,8 +5,8 @@
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -35,7 +35,7 @@ public:
 private:
     static constexpr double kSmallestMs = 1e-3;  ///< the first bin's lower edge; smaller samples land in it
     static constexpr double kBinRatio = 1.01;
-    static constexpr std::size_t kBins = 1900;   ///< up to 1e-3 * 1.01^1900 ms, about 160 s; larger land in the last
+    static constexpr std::size_t kBins = 1900;  ///< up to 1e-3 * 1.01^1900 ms, about 160 s; larger land in the last
     std::vector<std::uint32_t> bins_;
     std::uint64_t count_ = 0;
     double mean_ = 0, m2_ = 0, min_ = 0, max_ = 0;  ///< Welford's running mean and sum of squared deviations

@@ -8,14 +8,9 @@ namespace {
 constexpr const char* kLog = "loop";
 }  // namespace
 
-VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget& budget, VoLoopSinks sinks,
-               Clock& clock, VoLoopOptions options)
-    : ring_(ring),
-      pipeline_(pipeline),
-      budget_(budget),
-      sinks_(sinks),
-      clock_(clock),
-      options_(options) {
+VoLoop::VoLoop(ipc::FrameRingReader& ring, vo::Pipeline& pipeline, FrameBudget& budget, VoLoopSinks sinks, Clock& clock,
+               VoLoopOptions options)
+    : ring_(ring), pipeline_(pipeline), budget_(budget), sinks_(sinks), clock_(clock), options_(options) {
     // The ring is read from its start, so frames written before the first read count as dropped, not as unseen.
     budget_.start_at(0);
 }
@@ -48,7 +43,8 @@ void VoLoop::process(std::uint64_t ring_index) {
     const vo::Odometry& odometry = pipeline_.process(frame_);
     sinks_.trajectory.add(odometry);
     publish(odometry);
-    const Timestamp origin = options_.latency_origin == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
+    const Timestamp origin =
+        options_.latency_origin == LatencyOrigin::capture_time ? frame_.capture_time : frame_.written_time;
     const double latency_ms = seconds_between(clock_.now(), origin) * 1e3;
     sinks_.summary.add_latency_ms(latency_ms);
 

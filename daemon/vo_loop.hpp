@@ -76,7 +76,7 @@ private:
     Clock& clock_;
     VoLoopOptions options_;
 
-    Frame frame_;                          ///< reused for every read
+    Frame frame_;  ///< reused for every read
     std::uint64_t frames_consumed_ = 0;
     CaptureState capture_;
     std::optional<std::uint64_t> reset_for_reconnect_at_;  ///< the reconnection the pipeline was last reset for

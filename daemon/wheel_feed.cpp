@@ -17,8 +17,8 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
         if (replay_path.empty()) {
             source = WheelOdometrySource::lcm;
         } else {
-            source = capture::find_wheel_odometry(replay_path) ? WheelOdometrySource::dataset
-                                                               : WheelOdometrySource::none;
+            source =
+                capture::find_wheel_odometry(replay_path) ? WheelOdometrySource::dataset : WheelOdometrySource::none;
         }
     }
     switch (source) {
@@ -38,8 +38,9 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
         }
         case WheelOdometrySource::lcm: {
             if (lcm == nullptr) {
-                return make_error("wheel_odometry.source is \"lcm\" (or \"auto\" live) but lcm.enabled is false: "
-                                  "turn LCM on or set wheel_odometry.source to \"none\"");
+                return make_error(
+                    "wheel_odometry.source is \"lcm\" (or \"auto\" live) but lcm.enabled is false: "
+                    "turn LCM on or set wheel_odometry.source to \"none\"");
             }
             // A daemon that cannot hear the wheels still has poses to give: it runs on, scaled by the camera
             // height alone, rather than exit into a restart loop.

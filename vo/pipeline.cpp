@@ -60,9 +60,8 @@ Result<std::unique_ptr<Pipeline>> Pipeline::create(const CameraCalibration& cali
                           "\" is a tracking front-end: it needs vo.tracking.mode \"feature_tracks\" "
                           "(\"keyframe_matching\" matches descriptors)");
     }
-    return std::unique_ptr<Pipeline>(std::make_unique<VisualOdometry>(config, std::move(*preprocessor),
-                                                                      std::move(*front_end), std::move(*matcher),
-                                                                      clock));
+    return std::unique_ptr<Pipeline>(std::make_unique<VisualOdometry>(
+        config, std::move(*preprocessor), std::move(*front_end), std::move(*matcher), clock));
 }
 
 }  // namespace kuupvo::vo

@@ -55,7 +55,7 @@ enum class Stage {
 };
 inline constexpr std::size_t kStageCount = 5;
 inline constexpr std::array<Stage, kStageCount> kStages{Stage::preprocess, Stage::features, Stage::matching,
-                                                         Stage::motion, Stage::total};
+                                                        Stage::motion, Stage::total};
 /// "preprocess", "features", "matching", "motion", "total": the names in summaries and reports.
 std::string_view stage_name(Stage stage);
 
@@ -70,16 +70,16 @@ struct Odometry {
     Timestamp capture_time;
     std::uint64_t sequence = 0;
     TrackingState state = TrackingState::initialising;
-    bool has_pose = false;          ///< false while initialising (T_w_c is then the identity)
-    Pose T_w_c;                     ///< camera -> world [VO units]
-    bool rotation_only = false;     ///< the motion since the keyframe had too little parallax: rotation estimated only
-    bool keyframe = false;          ///< this frame became a keyframe
+    bool has_pose = false;       ///< false while initialising (T_w_c is then the identity)
+    Pose T_w_c;                  ///< camera -> world [VO units]
+    bool rotation_only = false;  ///< the motion since the keyframe had too little parallax: rotation estimated only
+    bool keyframe = false;       ///< this frame became a keyframe
     KeyframeRule keyframe_rule = KeyframeRule::none;  ///< the rule that made it one (or the firewall that reset)
-    std::uint32_t reset_counter = 0;  ///< firewall resets since start
-    int features = 0;               ///< features in this frame
-    int matches = 0;                ///< correspondences to the map / keyframe
-    int inliers = 0;                ///< of those, inliers of the pose
-    double quality = 0;             ///< 0..1: inlier share, scaled down when there are few inliers
+    std::uint32_t reset_counter = 0;                  ///< firewall resets since start
+    int features = 0;                                 ///< features in this frame
+    int matches = 0;                                  ///< correspondences to the map / keyframe
+    int inliers = 0;                                  ///< of those, inliers of the pose
+    double quality = 0;                               ///< 0..1: inlier share, scaled down when there are few inliers
     /// On a keyframe: the map points it observes, in its camera frame [VO units], after its bundle adjustment
     /// (before it, when deferred); the camera-height scale fits the ground to them. Empty on other frames.
     std::vector<Eigen::Vector3d> keyframe_points_c;

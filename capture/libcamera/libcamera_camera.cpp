@@ -5,9 +5,9 @@
 #if KUUPVO_HAVE_LIBCAMERA
 #include <algorithm>
 #include <array>
-#include <condition_variable>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -218,8 +218,9 @@ Status LibcameraSession::start(const CaptureConfig& config) {
     if (configuration_->validate() == lc::CameraConfiguration::Invalid) {
         return make_error(name + ": the configuration " + stream_config.toString() + " is invalid");
     }
-    const auto adjusted = std::find_if(kGreyFriendlyFormats.begin(), kGreyFriendlyFormats.end(),
-                                       [&](const GreyFriendlyFormat& f) { return f.libcamera_format == stream_config.pixelFormat; });
+    const auto adjusted =
+        std::find_if(kGreyFriendlyFormats.begin(), kGreyFriendlyFormats.end(),
+                     [&](const GreyFriendlyFormat& f) { return f.libcamera_format == stream_config.pixelFormat; });
     if (adjusted == kGreyFriendlyFormats.end()) {
         return make_error(name + ": the camera adjusted the format to " + stream_config.pixelFormat.toString() +
                           ", which is not grey-friendly");
@@ -320,8 +321,8 @@ Result<bool> LibcameraSession::wait_frame(int timeout_ms, Frame& frame, FrameSou
     raw.bytes = planes_[newest->cookie()].bytes(buffer->metadata().planes().front().bytesused);
     const Status converted = convert_to_grey(raw, frame.image, scratch_);
     const auto sensor_time = newest->metadata().get(lc::controls::SensorTimestamp);
-    frame.capture_time = Timestamp::from_ns(sensor_time ? *sensor_time
-                                                        : static_cast<std::int64_t>(buffer->metadata().timestamp));
+    frame.capture_time =
+        Timestamp::from_ns(sensor_time ? *sensor_time : static_cast<std::int64_t>(buffer->metadata().timestamp));
     if (auto status = requeue(newest); !status) return status.error();
     if (!converted) {
         ++counters.images_skipped;
@@ -343,16 +344,17 @@ Result<std::unique_ptr<CameraSession>> open_libcamera_session(const CaptureConfi
 
 Result<std::unique_ptr<FrameSource>> make_libcamera_source(const CaptureConfig& config) {
     const std::string name = "libcamera:" + (config.device.empty() ? std::string("first") : config.device);
-    return std::unique_ptr<FrameSource>(std::make_unique<ReconnectingSource>(
-        name, config, [config] { return open_libcamera_session(config); }));
+    return std::unique_ptr<FrameSource>(
+        std::make_unique<ReconnectingSource>(name, config, [config] { return open_libcamera_session(config); }));
 }
 
 #else
 
 namespace {
 Error missing_libcamera() {
-    return make_error("capture.kind libcamera: this build of kuupvo lacks libcamera (pkg-config found no libcamera "
-                      "when it was built; install libcamera-dev and rebuild)");
+    return make_error(
+        "capture.kind libcamera: this build of kuupvo lacks libcamera (pkg-config found no libcamera "
+        "when it was built; install libcamera-dev and rebuild)");
 }
 }  // namespace
 

@@ -18,8 +18,8 @@ static_assert(std::endian::native == std::endian::little,
 struct FormatInfo {
     PixelFormat format;
     std::uint32_t fourcc;
-    int bits_per_sample;    ///< significant bits of one sample
-    int min_bytes_per_px;   ///< of the first plane: the least stride is width times this
+    int bits_per_sample;   ///< significant bits of one sample
+    int min_bytes_per_px;  ///< of the first plane: the least stride is width times this
 };
 
 constexpr std::array<FormatInfo, 11> kFormats{{
@@ -112,27 +112,25 @@ Status convert_to_grey(const RawImage& raw, cv::Mat& grey, cv::Mat& scratch) {
     const int min_stride = raw.width * info.min_bytes_per_px;
     const int stride = raw.bytes_per_line == 0 ? min_stride : raw.bytes_per_line;
     if (stride < min_stride) {
-        return make_error(log::str(describe_image(raw), ": ", stride, " bytes per line, at least ", min_stride,
-                                   " needed"));
+        return make_error(
+            log::str(describe_image(raw), ": ", stride, " bytes per line, at least ", min_stride, " needed"));
     }
     if (info.min_bytes_per_px == 2 && stride % 2 != 0) {
         return make_error(log::str(describe_image(raw), ": ", stride, " bytes per line is odd for 16-bit samples"));
     }
     // The last row needs only its pixels, not its padding; the chroma planes of NV12/YU12 are not read.
-    const std::size_t needed =
-        static_cast<std::size_t>(stride) * static_cast<std::size_t>(raw.height - 1) + static_cast<std::size_t>(min_stride);
+    const std::size_t needed = static_cast<std::size_t>(stride) * static_cast<std::size_t>(raw.height - 1) +
+                               static_cast<std::size_t>(min_stride);
     if (raw.bytes.size() < needed) {
-        return make_error(log::str(describe_image(raw), ": buffer of ", raw.bytes.size(), " bytes, ", needed,
-                                   " needed"));
+        return make_error(
+            log::str(describe_image(raw), ": buffer of ", raw.bytes.size(), " bytes, ", needed, " needed"));
     }
 
     grey.create(raw.height, raw.width, CV_8UC1);
     switch (raw.format) {
         case PixelFormat::grey:
         case PixelFormat::nv12:
-        case PixelFormat::yuv420:
-            plane_view(raw, CV_8UC1, stride).copyTo(grey);
-            break;
+        case PixelFormat::yuv420: plane_view(raw, CV_8UC1, stride).copyTo(grey); break;
         case PixelFormat::y10:
         case PixelFormat::y12:
         case PixelFormat::y16: {
@@ -140,12 +138,8 @@ Status convert_to_grey(const RawImage& raw, cv::Mat& grey, cv::Mat& scratch) {
             plane_view(raw, CV_16UC1, stride).convertTo(grey, CV_8U, 1.0 / static_cast<double>(1 << shift));
             break;
         }
-        case PixelFormat::yuyv:
-            take_packed_luma(raw, stride, 0, grey);
-            break;
-        case PixelFormat::uyvy:
-            take_packed_luma(raw, stride, 1, grey);
-            break;
+        case PixelFormat::yuyv: take_packed_luma(raw, stride, 0, grey); break;
+        case PixelFormat::uyvy: take_packed_luma(raw, stride, 1, grey); break;
         case PixelFormat::rggb8:
             // OpenCV names a Bayer pattern by its second row's second and third pixels: RGGB is its "BG".
             cv::cvtColor(plane_view(raw, CV_8UC1, stride), grey, cv::COLOR_BayerBG2GRAY);
@@ -156,8 +150,7 @@ Status convert_to_grey(const RawImage& raw, cv::Mat& grey, cv::Mat& scratch) {
             scratch.convertTo(grey, CV_8U, 1.0 / static_cast<double>(1 << shift));
             break;
         }
-        case PixelFormat::mjpeg:
-            break;  // decoded above
+        case PixelFormat::mjpeg: break;  // decoded above
     }
     return {};
 }

@@ -16,17 +16,17 @@
 namespace kuupvo::capture {
 
 enum class PixelFormat {
-    grey,   ///< 8-bit luma
-    y10,    ///< 10-bit luma in 16-bit little-endian words
-    y12,    ///< 12-bit luma in 16-bit little-endian words
-    y16,    ///< 16-bit luma, little-endian
-    yuyv,   ///< packed 4:2:2, Y0 U Y1 V
-    uyvy,   ///< packed 4:2:2, U Y0 V Y1
-    nv12,   ///< Y plane, then interleaved UV at half resolution
-    yuv420, ///< planar Y, U, V (I420 / YU12)
-    mjpeg,  ///< motion JPEG, one JPEG per buffer
-    rggb8,  ///< Bayer RGGB, 8 bit
-    rg10,   ///< Bayer RGGB, 10 bit in 16-bit little-endian words (the IMX219 through a Jetson's VI)
+    grey,    ///< 8-bit luma
+    y10,     ///< 10-bit luma in 16-bit little-endian words
+    y12,     ///< 12-bit luma in 16-bit little-endian words
+    y16,     ///< 16-bit luma, little-endian
+    yuyv,    ///< packed 4:2:2, Y0 U Y1 V
+    uyvy,    ///< packed 4:2:2, U Y0 V Y1
+    nv12,    ///< Y plane, then interleaved UV at half resolution
+    yuv420,  ///< planar Y, U, V (I420 / YU12)
+    mjpeg,   ///< motion JPEG, one JPEG per buffer
+    rggb8,   ///< Bayer RGGB, 8 bit
+    rg10,    ///< Bayer RGGB, 10 bit in 16-bit little-endian words (the IMX219 through a Jetson's VI)
 };
 
 /// Config names are the V4L2 fourcc codes (as `v4l2-ctl --list-formats` prints them).

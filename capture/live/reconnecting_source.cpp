@@ -6,8 +6,7 @@
 
 namespace kuupvo::capture {
 
-ReconnectingSource::ReconnectingSource(std::string name, const CaptureConfig& config, SessionOpener open,
-                                       Clock& clock)
+ReconnectingSource::ReconnectingSource(std::string name, const CaptureConfig& config, SessionOpener open, Clock& clock)
     : name_(std::move(name)),
       poll_timeout_ms_(config.poll_timeout_ms),
       stall_timeout_s_(config.stall_timeout_s),
@@ -21,8 +20,8 @@ void ReconnectingSource::lose(const std::string& why, Timestamp now) {
     status_.link = streamed_before_ ? CameraLink::lost : CameraLink::waiting;
     status_.detail = why;
     backoff_.failed(now);
-    log::warn("capture", log::str(name_, ": ", why, "; next try in ",
-                                  seconds_between(backoff_.next_attempt(), now), " s"));
+    log::warn("capture",
+              log::str(name_, ": ", why, "; next try in ", seconds_between(backoff_.next_attempt(), now), " s"));
 }
 
 Result<NextFrame> ReconnectingSource::next(Frame& frame) {

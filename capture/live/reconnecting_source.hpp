@@ -60,9 +60,9 @@ private:
     RetryBackoff backoff_;
     std::unique_ptr<CameraSession> session_;
     CameraLinkStatus status_{CameraLink::waiting, "not opened yet"};
-    bool streamed_before_ = false;     // a frame came before: the first frame of a later session is a reconnection
-    bool session_delivered_ = false;   // the open session has given a frame: the link is streaming
-    Timestamp last_frame_time_;        // when the session last gave a frame, or was opened
+    bool streamed_before_ = false;    // a frame came before: the first frame of a later session is a reconnection
+    bool session_delivered_ = false;  // the open session has given a frame: the link is streaming
+    Timestamp last_frame_time_;       // when the session last gave a frame, or was opened
     FrameSourceCounters counters_;
 };
 

@@ -4,8 +4,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "capture/replay/layouts.hpp"
 #include "capture/replay/image_sequence_source.hpp"
+#include "capture/replay/layouts.hpp"
 #include "capture/replay/text_lines.hpp"
 #include "common/log.hpp"
 
@@ -51,7 +51,8 @@ Result<std::vector<double>> read_numbers(const cv::FileNode& node, const std::st
     }
     std::vector<double> numbers;
     for (const auto& item : node) {
-        if (!item.isReal() && !item.isInt()) return make_error(file + ": " + key + ": holds a value that is not a number");
+        if (!item.isReal() && !item.isInt())
+            return make_error(file + ": " + key + ": holds a value that is not a number");
         numbers.push_back(static_cast<double>(item));
     }
     return numbers;
@@ -73,7 +74,8 @@ Result<SensorYaml> parse_sensor_yaml(const cv::FileStorage& yaml, const std::str
 
     auto camera_model = read_string(yaml["camera_model"], file, "camera_model");
     if (!camera_model) return camera_model.error();
-    if (*camera_model != "pinhole") return make_error(file + ": camera_model: '" + *camera_model + "' is not 'pinhole'");
+    if (*camera_model != "pinhole")
+        return make_error(file + ": camera_model: '" + *camera_model + "' is not 'pinhole'");
 
     auto distortion_model = read_string(yaml["distortion_model"], file, "distortion_model");
     if (!distortion_model) return distortion_model.error();

@@ -21,7 +21,7 @@ std::string lowercase_extension(const fs::path& file) {
 
 bool is_image_file(const fs::path& file) {
     static constexpr std::array<std::string_view, 9> kExtensions{".png", ".jpg", ".jpeg", ".pgm", ".ppm",
-                                                                 ".pnm", ".bmp", ".tif", ".tiff"};
+                                                                 ".pnm", ".bmp", ".tif",  ".tiff"};
     const std::string extension = lowercase_extension(file);
     return std::find(kExtensions.begin(), kExtensions.end(), extension) != kExtensions.end();
 }

@@ -18,8 +18,7 @@ cv::Mat read_image(const std::string& file, int flags) {
 
 }  // namespace
 
-Result<std::unique_ptr<FrameSource>> ImageSequenceSource::create(ImageSequence sequence,
-                                                                         const ReplayConfig& config) {
+Result<std::unique_ptr<FrameSource>> ImageSequenceSource::create(ImageSequence sequence, const ReplayConfig& config) {
     if (sequence.images.empty()) return make_error(sequence.name + ": no images");
     // Grey wanted: decode straight to 8-bit grey. Otherwise keep grey images one-channel and colour ones BGR.
     const int flags = config.colour_to_grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_ANYCOLOR;

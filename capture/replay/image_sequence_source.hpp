@@ -21,8 +21,8 @@ struct SequenceImage {
 
 /// What a layout's reader found.
 struct ImageSequence {
-    std::string name;                           ///< e.g. "kitti:/data/00"
-    std::vector<SequenceImage> images;          ///< in replay order, times strictly increasing
+    std::string name;                   ///< e.g. "kitti:/data/00"
+    std::vector<SequenceImage> images;  ///< in replay order, times strictly increasing
     std::optional<CameraCalibration> calibration;
     bool calibration_size_from_images = false;  ///< the calibration file gives no image size (KITTI): take it
                                                 ///< from the first readable image
@@ -49,7 +49,7 @@ private:
 
     ImageSequence sequence_;
     int imread_flags_;
-    cv::Size image_size_;          ///< every delivered image has this size; others are skipped
+    cv::Size image_size_;  ///< every delivered image has this size; others are skipped
     std::size_t next_index_ = 0;
     FrameSourceCounters counters_;
     log::Throttle skip_warnings_{1.0};

@@ -32,7 +32,8 @@ Result<CameraCalibration> read_kitti_calibration(const std::string& file, const 
     std::optional<std::array<double, 12>> P;
     for (const auto& line : *lines) {
         const auto colon = line.text.find(':');
-        if (colon == std::string::npos) return line_error(file, line, "expected 'NAME: numbers', got '" + line.text + "'");
+        if (colon == std::string::npos)
+            return line_error(file, line, "expected 'NAME: numbers', got '" + line.text + "'");
         const auto key_fields = split_fields(line.text.substr(0, colon));
         if (key_fields.size() != 1) return line_error(file, line, "expected one name before ':'");
         const std::string& key = key_fields.front();
@@ -45,8 +46,8 @@ Result<CameraCalibration> read_kitti_calibration(const std::string& file, const 
         }
         if (key != projection) continue;
         if (numbers.size() != 12) {
-            return line_error(file, line, key + ": expected 12 numbers (a 3x4 matrix), got " +
-                                              std::to_string(numbers.size()));
+            return line_error(file, line,
+                              key + ": expected 12 numbers (a 3x4 matrix), got " + std::to_string(numbers.size()));
         }
         std::array<double, 12> matrix{};
         std::copy(numbers.begin(), numbers.end(), matrix.begin());

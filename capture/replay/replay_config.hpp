@@ -29,9 +29,9 @@ template <class V>
 void describe(V& v, ReplayConfig& c) {
     v.choice("format", c.format, kReplayFormatNames,
              config::Doc("layout of the replay path; `auto` detects it (`synthetic`: a kuupvo-synth output folder)"));
-    v.field("fps", c.fps, config::Range<double>{0.1, 1000.0},
-            config::Doc("frame rate for layouts without timestamps (an image folder, a video without them)")
-                .unit("Hz"));
+    v.field(
+        "fps", c.fps, config::Range<double>{0.1, 1000.0},
+        config::Doc("frame rate for layouts without timestamps (an image folder, a video without them)").unit("Hz"));
     v.field("colour_to_grey", c.colour_to_grey,
             config::Doc("convert colour images to grey on reading (the pipeline works on grey)"));
 }

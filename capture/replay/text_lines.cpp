@@ -70,8 +70,9 @@ Result<std::vector<Timestamp>> read_times_file(const std::string& file, std::siz
         const auto fields = split_fields(line.text);
         double seconds = 0;
         if (fields.size() <= field || !parse_double(fields[field], seconds)) {
-            return line_error(file, line, "expected a time in seconds as field " + std::to_string(field + 1) +
-                                              ", got '" + line.text + "'");
+            return line_error(file, line,
+                              "expected a time in seconds as field " + std::to_string(field + 1) + ", got '" +
+                                  line.text + "'");
         }
         times.push_back(Timestamp::from_seconds(seconds));
     }
@@ -84,8 +85,8 @@ Status check_increasing(const std::string& file, const std::vector<TextLine>& li
                         const std::vector<Timestamp>& times) {
     for (std::size_t i = 1; i < times.size(); ++i) {
         if (times[i] <= times[i - 1]) {
-            return line_error(file, lines[i], "time does not increase (previous line " +
-                                                  std::to_string(lines[i - 1].number) + ")");
+            return line_error(file, lines[i],
+                              "time does not increase (previous line " + std::to_string(lines[i - 1].number) + ")");
         }
     }
     return {};

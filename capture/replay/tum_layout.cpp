@@ -58,16 +58,17 @@ Result<CameraCalibration> read_camera_txt(const std::string& file) {
     CameraCalibration calibration;
     const auto expect_count = [&](std::size_t low, std::size_t high) -> Status {
         if (values.size() >= low && values.size() <= high) return {};
-        return line_error(file, intrinsics_line, model + " takes " + std::to_string(low) +
-                                                     (low == high ? "" : " or " + std::to_string(high)) +
-                                                     " numbers, got " + std::to_string(values.size()));
+        return line_error(file, intrinsics_line,
+                          model + " takes " + std::to_string(low) + (low == high ? "" : " or " + std::to_string(high)) +
+                              " numbers, got " + std::to_string(values.size()));
     };
     if (model == "FOV" || model == "Pinhole") {
         // FOV with omega = 0, and DSO's Pinhole (fifth number 0, or left out), is a plain pinhole.
         if (auto count = expect_count(model == "FOV" ? 5 : 4, 5); !count) return count.error();
         if (values.size() == 5 && values[4] != 0.0) {
             return line_error(file, intrinsics_line,
-                              model + " with omega = " + fields[4] + ": the FOV model is not supported (only omega = 0)");
+                              model + " with omega = " + fields[4] +
+                                  ": the FOV model is not supported (only omega = 0)");
         }
         calibration.model = CameraModelType::pinhole_radtan;
     } else if (model == "RadTan") {

@@ -39,7 +39,8 @@ public:
             const double container_fps = source->capture_.get(cv::CAP_PROP_FPS);
             source->rate_hz_ = std::isfinite(container_fps) && container_fps > 0 ? container_fps : config.fps;
             const double count = source->capture_.get(cv::CAP_PROP_FRAME_COUNT);
-            if (std::isfinite(count) && count >= 1) source->frame_count_ = static_cast<std::size_t>(std::llround(count));
+            if (std::isfinite(count) && count >= 1)
+                source->frame_count_ = static_cast<std::size_t>(std::llround(count));
             // Decode the first frame now, so that a file with no decodable frame fails at open.
             if (!source->capture_.read(source->pending_) || source->pending_.empty()) {
                 return make_error(file.string() + ": the video holds no decodable frame");

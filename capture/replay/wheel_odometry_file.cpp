@@ -25,8 +25,7 @@ Result<std::vector<WheelOdometrySample>> read_wheel_odometry_file(const fs::path
         double seconds = 0, distance = 0;
         if (fields.size() != 2 || !replay::parse_double(fields[0], seconds) ||
             !replay::parse_double(fields[1], distance)) {
-            return replay::line_error(name, line,
-                                      "expected '<timestamp [s]> <distance [m]>', got '" + line.text + "'");
+            return replay::line_error(name, line, "expected '<timestamp [s]> <distance [m]>', got '" + line.text + "'");
         }
         samples.push_back(WheelOdometrySample{Timestamp::from_seconds(seconds), distance});
         times.push_back(samples.back().time);

@@ -96,7 +96,7 @@ private:
     FileDescriptor fd_;
     std::vector<MappedBuffer> buffers_;  // after fd_: unmapped before the fd closes
     bool streaming_ = false;
-    RawImage layout_;                    // size, stride, format of every buffer; bytes set per frame
+    RawImage layout_;  // size, stride, format of every buffer; bytes set per frame
     NewestBufferPicker picker_;
     bool warned_clock_ = false;
     log::Throttle conversion_warnings_{5.0};
@@ -137,8 +137,7 @@ Status V4l2Session::start(const CaptureConfig& config) {
     if (xioctl(fd_.get(), VIDIOC_STREAMON, &type) != 0) return make_error(fail("VIDIOC_STREAMON failed"));
     streaming_ = true;
     log::info(kLog, log::str(device_, ": streaming ", layout_.width, "x", layout_.height, " ",
-                             config::name_of(layout_.format, kPixelFormatNames), " in ", buffers_.size(),
-                             " buffers"));
+                             config::name_of(layout_.format, kPixelFormatNames), " in ", buffers_.size(), " buffers"));
     return {};
 }
 
@@ -152,12 +151,14 @@ Status V4l2Session::set_format(const CaptureConfig& config) {
     if (xioctl(fd_.get(), VIDIOC_S_FMT, &format) != 0) return make_error(fail("VIDIOC_S_FMT failed"));
     const auto delivered = pixel_format_of_v4l2_fourcc(format.fmt.pix.pixelformat);
     if (!delivered) {
-        return make_error(device_ + ": asked for " + std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
+        return make_error(device_ + ": asked for " +
+                          std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
                           ", the device offers " + fourcc_text(format.fmt.pix.pixelformat) +
                           ", which kuupvo cannot convert (capture.pixel_format)");
     }
     if (*delivered != config.pixel_format) {
-        log::warn(kLog, device_ + ": asked for " + std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
+        log::warn(kLog, device_ + ": asked for " +
+                            std::string(config::name_of(config.pixel_format, kPixelFormatNames)) +
                             ", using the device's " + fourcc_text(format.fmt.pix.pixelformat));
     }
     if (auto size = check_delivered_size(device_, config, static_cast<int>(format.fmt.pix.width),
@@ -189,7 +190,8 @@ void V4l2Session::set_frame_rate(double fps) {
     const auto& set = parm.parm.capture.timeperframe;
     if (set.numerator > 0) {
         const double got = static_cast<double>(set.denominator) / set.numerator;
-        if (std::abs(got - fps) > 0.01 * fps) log::warn(kLog, log::str(device_, ": frame rate ", got, " Hz, not ", fps));
+        if (std::abs(got - fps) > 0.01 * fps)
+            log::warn(kLog, log::str(device_, ": frame rate ", got, " Hz, not ", fps));
     }
 }
 
@@ -201,9 +203,8 @@ void V4l2Session::set_control(const char* setting, double value, std::initialize
         const auto wanted = static_cast<std::int64_t>(std::llround(value * candidate.scale));
         const char* name = reinterpret_cast<const char*>(query.name);
         if (query.type != V4L2_CTRL_TYPE_INTEGER64 && (wanted < query.minimum || wanted > query.maximum)) {
-            log::warn(kLog, log::str(device_, ": capture.", setting, " ", value, " gives control '", name, "' ",
-                                     wanted, ", outside its range [", query.minimum, ", ", query.maximum,
-                                     "]; left unchanged"));
+            log::warn(kLog, log::str(device_, ": capture.", setting, " ", value, " gives control '", name, "' ", wanted,
+                                     ", outside its range [", query.minimum, ", ", query.maximum, "]; left unchanged"));
             return;
         }
         v4l2_ext_control control{};

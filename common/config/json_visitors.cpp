@@ -118,8 +118,8 @@ void JsonReader::field(std::string_view key, int& value, Range<int> range, const
     if (!integral) return wrong_type(key, *j, "an integer");
     const double v = j->get<double>();
     if (v < range.min || v > range.max) {
-        return error(key, j->dump() + " is not in [" + std::to_string(range.min) + ", " + std::to_string(range.max) +
-                              "]");
+        return error(key,
+                     j->dump() + " is not in [" + std::to_string(range.min) + ", " + std::to_string(range.max) + "]");
     }
     value = static_cast<int>(v);
 }

@@ -154,8 +154,8 @@ Result<std::string> MarkdownReference::markdown() const {
 
     std::vector<std::string> parts;
     for (const Block& block : blocks) {
-        if (block.depth > 0) parts.push_back(std::string(static_cast<std::size_t>(block.depth) + 1, '#') + " `" +
-                                             block.path + "`");
+        if (block.depth > 0)
+            parts.push_back(std::string(static_cast<std::size_t>(block.depth) + 1, '#') + " `" + block.path + "`");
         if (!block.text.empty()) parts.push_back(wrap(block.text));
         if (block.rows.empty()) continue;
         std::string table = "| key | type, range, unit | default | meaning |\n|---|---|---|---|";

@@ -20,15 +20,13 @@ double Trajectory::path_length() const {
     return length;
 }
 
-double Trajectory::duration_s() const {
-    return stamps.empty() ? 0.0 : seconds_between(stamps.back(), stamps.front());
-}
+double Trajectory::duration_s() const { return stamps.empty() ? 0.0 : seconds_between(stamps.back(), stamps.front()); }
 
 Status validate(const Trajectory& trajectory, const std::string& name) {
     if (trajectory.empty()) return make_error(name + ": trajectory has no poses");
     if (trajectory.has_stamps() && trajectory.stamps.size() != trajectory.poses.size())
-        return make_error(log::str(name, ": ", trajectory.stamps.size(), " stamps for ", trajectory.poses.size(),
-                                   " poses"));
+        return make_error(
+            log::str(name, ": ", trajectory.stamps.size(), " stamps for ", trajectory.poses.size(), " poses"));
     for (std::size_t i = 1; i < trajectory.stamps.size(); ++i)
         if (trajectory.stamps[i] < trajectory.stamps[i - 1])
             return make_error(log::str(name, ": stamp of pose ", i, " (", trajectory.stamps[i].ns,

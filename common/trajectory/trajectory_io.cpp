@@ -108,8 +108,7 @@ Status parse_seconds(std::string_view field, Timestamp& out, const std::string& 
 
 /// Parses every field of a line as a double; the line must have one of `allowed_counts` columns.
 Result<std::vector<double>> parse_doubles(const Line& line, const std::string& file, bool comma_separated,
-                                          std::initializer_list<std::size_t> allowed_counts,
-                                          std::string_view layout) {
+                                          std::initializer_list<std::size_t> allowed_counts, std::string_view layout) {
     const std::string at = where(file, line.number);
     const std::vector<std::string_view> fields = split(line.text, comma_separated);
     bool count_ok = false;
@@ -144,7 +143,8 @@ Result<std::vector<Timestamp>> read_times(const std::string& file) {
     for (const Line& line : *lines) {
         const std::string at = where(file, line.number);
         const std::vector<std::string_view> fields = split(line.text, false);
-        if (fields.size() != 1) return make_error(log::str(at, fields.size(), " columns, expected 1 (time in seconds)"));
+        if (fields.size() != 1)
+            return make_error(log::str(at, fields.size(), " columns, expected 1 (time in seconds)"));
         Timestamp t;
         if (Status s = parse_seconds(fields[0], t, at, 1); !s) return s.error();
         stamps.push_back(t);
@@ -323,8 +323,8 @@ Status write_euroc_csv(const std::string& file, const Trajectory& trajectory) {
     for (std::size_t i = 0; i < trajectory.size(); ++i) {
         const Eigen::Vector3d& p = trajectory.poses[i].translation();
         const Eigen::Quaterniond& q = trajectory.poses[i].rotation();
-        *out << trajectory.stamps[i].ns << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ','
-             << q.x() << ',' << q.y() << ',' << q.z() << '\n';
+        *out << trajectory.stamps[i].ns << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ',' << q.x()
+             << ',' << q.y() << ',' << q.z() << '\n';
     }
     return finish(*out, file);
 }

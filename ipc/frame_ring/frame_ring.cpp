@@ -36,8 +36,7 @@ Result<SharedMapping> map_fd(int fd, int prot, const std::string& name) {
     const auto size = static_cast<std::size_t>(st.st_size);
     if (size < sizeof(FrameRingHeader)) {
         ::close(fd);
-        return make_error("frame ring " + name + ": too small to be a frame ring (" + std::to_string(size) +
-                          " bytes)");
+        return make_error("frame ring " + name + ": too small to be a frame ring (" + std::to_string(size) + " bytes)");
     }
     void* address = mmap(nullptr, size, prot, MAP_SHARED, fd, 0);
     if (address == MAP_FAILED) {
@@ -253,11 +252,11 @@ FrameRingReader::Read FrameRingReader::read_newest(Frame& out, std::uint64_t* sk
         const std::int64_t written_ns = s.written_time_ns;
         char source[kFrameRingSourceNameSize];
         std::memcpy(source, s.source, sizeof source);
-        const bool plausible = ring_index == index && width > 0 && height > 0 && step > 0 &&
-                               static_cast<std::uint64_t>(step) * static_cast<std::uint64_t>(height) <=
-                                   h.slot_payload_bytes &&
-                               (type == CV_8UC1 || type == CV_8UC3) &&
-                               static_cast<std::uint64_t>(width) * CV_ELEM_SIZE(type) == static_cast<std::uint64_t>(step);
+        const bool plausible =
+            ring_index == index && width > 0 && height > 0 && step > 0 &&
+            static_cast<std::uint64_t>(step) * static_cast<std::uint64_t>(height) <= h.slot_payload_bytes &&
+            (type == CV_8UC1 || type == CV_8UC3) &&
+            static_cast<std::uint64_t>(width) * CV_ELEM_SIZE(type) == static_cast<std::uint64_t>(step);
         if (!plausible) continue;
         scratch_.create(height, width, type);
         std::memcpy(scratch_.data, reinterpret_cast<const unsigned char*>(&s + 1),

@@ -87,9 +87,9 @@ public:
     static Result<std::unique_ptr<FrameRingReader>> open(const std::string& name);
 
     enum class Read {
-        frame,      ///< a new frame was copied out
-        no_new,     ///< nothing newer than the last frame read
-        torn,       ///< the writer overwrote the slot while it was copied; the frame was not returned
+        frame,   ///< a new frame was copied out
+        no_new,  ///< nothing newer than the last frame read
+        torn,    ///< the writer overwrote the slot while it was copied; the frame was not returned
     };
 
     /// Copies the newest frame if it is newer than the last one returned. `skipped` counts the frames of this

@@ -16,24 +16,24 @@ struct alignas(64) FrameRingHeader {
     std::uint64_t magic;
     std::uint32_t version;
     std::uint32_t slot_count;
-    std::uint64_t slot_payload_bytes;    ///< largest image (rows * step) a slot holds
-    std::uint64_t slot_stride_bytes;     ///< distance between slots, header included
-    std::atomic<std::uint64_t> generation;    ///< bumped at every writer start
-    std::atomic<std::int64_t> writer_pid;     ///< pid of the writer that last started
-    std::atomic<std::int64_t> heartbeat_ns;   ///< writer's CLOCK_MONOTONIC at its last sign of life
-    std::atomic<std::uint64_t> frames_written; ///< count of frames written in this generation; newest = count - 1
+    std::uint64_t slot_payload_bytes;           ///< largest image (rows * step) a slot holds
+    std::uint64_t slot_stride_bytes;            ///< distance between slots, header included
+    std::atomic<std::uint64_t> generation;      ///< bumped at every writer start
+    std::atomic<std::int64_t> writer_pid;       ///< pid of the writer that last started
+    std::atomic<std::int64_t> heartbeat_ns;     ///< writer's CLOCK_MONOTONIC at its last sign of life
+    std::atomic<std::uint64_t> frames_written;  ///< count of frames written in this generation; newest = count - 1
 };
 
 struct alignas(64) FrameRingSlotHeader {
-    std::atomic<std::uint64_t> lock;     ///< sequence lock: odd while being written
-    std::uint64_t ring_index;            ///< which frame of this generation the slot holds
-    std::uint64_t frame_sequence;        ///< Frame::sequence
-    std::int64_t capture_time_ns;        ///< Frame::capture_time
-    std::int64_t written_time_ns;        ///< writer's CLOCK_MONOTONIC when it wrote the slot (Frame::written_time)
+    std::atomic<std::uint64_t> lock;  ///< sequence lock: odd while being written
+    std::uint64_t ring_index;         ///< which frame of this generation the slot holds
+    std::uint64_t frame_sequence;     ///< Frame::sequence
+    std::int64_t capture_time_ns;     ///< Frame::capture_time
+    std::int64_t written_time_ns;     ///< writer's CLOCK_MONOTONIC when it wrote the slot (Frame::written_time)
     std::int32_t width;
     std::int32_t height;
-    std::int32_t cv_type;                ///< OpenCV type, CV_8UC1 or CV_8UC3
-    std::int32_t step;                   ///< bytes per row
+    std::int32_t cv_type;                   ///< OpenCV type, CV_8UC1 or CV_8UC3
+    std::int32_t step;                      ///< bytes per row
     char source[kFrameRingSourceNameSize];  ///< Frame::source, NUL-terminated, cut to fit
 };
 

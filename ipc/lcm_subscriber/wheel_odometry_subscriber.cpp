@@ -8,7 +8,8 @@ std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometr
                                                      const std::optional<WheelOdometrySample>& previous) {
     if (message.quality == kuupvo::wheel_odometry_t::QUALITY_INVALID) return std::nullopt;
     const Timestamp time = Timestamp::from_ns(message.utime * 1000);
-    if (message.distance_valid && std::isfinite(message.distance_m)) return WheelOdometrySample{time, message.distance_m};
+    if (message.distance_valid && std::isfinite(message.distance_m))
+        return WheelOdometrySample{time, message.distance_m};
     if (!message.velocity_valid || !std::isfinite(message.forward_velocity_mps)) return std::nullopt;
     if (!previous) return WheelOdometrySample{time, 0.0};
     const double dt = seconds_between(time, previous->time);
@@ -18,8 +19,7 @@ std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometr
 }
 
 WheelOdometrySubscriber::WheelOdometrySubscriber(lcm::LCM& lcm, const std::string& channel) : lcm_(lcm) {
-    subscription_ =
-        lcm_subscribe(lcm_.getUnderlyingLCM(), channel.c_str(), &WheelOdometrySubscriber::on_message, this);
+    subscription_ = lcm_subscribe(lcm_.getUnderlyingLCM(), channel.c_str(), &WheelOdometrySubscriber::on_message, this);
 }
 
 WheelOdometrySubscriber::~WheelOdometrySubscriber() {

@@ -20,8 +20,7 @@ TEST_CASE("config reload: the log level, the loop block and the status rate chan
     const auto changes = compare_configs(running, reloaded);
     CHECK(changes.live ==
           std::vector<std::string>{"log.level", "loop.budget_ms", "loop.load_shedding.enabled", "lcm.status_hz"});
-    CHECK(changes.need_restart ==
-          std::vector<std::string>{"frame_ring.slots", "vo.features.max_features", "lcm.url"});
+    CHECK(changes.need_restart == std::vector<std::string>{"frame_ring.slots", "vo.features.max_features", "lcm.url"});
 
     const KuupvodConfig applied = kuupvo::daemon::with_live_part(running, reloaded);
     CHECK(applied.log.level == kuupvo::log::Level::debug);

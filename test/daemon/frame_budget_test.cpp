@@ -152,7 +152,8 @@ TEST_CASE("frame budget: the loop block is read strictly") {
     REQUIRE_MESSAGE(ok.ok(), ok.message());
     CHECK(ok->budget_ms == 40);
     CHECK(ok->load_shedding.enabled);
-    auto bad = kuupvo::config::read(nlohmann::json::parse(R"({"load_shedding": {"max_level": 0}})"), LoopConfig{}, "loop");
+    auto bad =
+        kuupvo::config::read(nlohmann::json::parse(R"({"load_shedding": {"max_level": 0}})"), LoopConfig{}, "loop");
     REQUIRE_FALSE(bad.ok());
     CHECK(bad.message().find("loop.load_shedding.max_level") != std::string::npos);
 }

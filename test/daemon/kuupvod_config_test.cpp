@@ -22,8 +22,7 @@ TEST_CASE("kuupvod config: every shipped config file loads") {
         if (entry.path().extension() != ".json") continue;
         ++files;
         auto config = kuupvo::daemon::load_config(entry.path().string());
-        CHECK_MESSAGE(config.ok(), entry.path().filename().string() << ": "
-                                                                     << (config.ok() ? "" : config.message()));
+        CHECK_MESSAGE(config.ok(), entry.path().filename().string() << ": " << (config.ok() ? "" : config.message()));
     }
     CHECK(files >= 4);
 }

@@ -18,8 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/trajectory/trajectory_io.hpp"
-#include "kuupvo/status_t.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
+#include "kuupvo/status_t.hpp"
 #include "test/support/child_process.hpp"
 #include "test/support/data.hpp"
 #include "test/support/fake_notify_socket.hpp"
@@ -51,8 +51,7 @@ std::string write_config(const kuupvo::test::TempDir& dir, const kuupvo::test::R
 /// kuupvod replaying `path` at realtime pace.
 std::vector<std::string> kuupvod_replay(const std::string& config, const std::string& path,
                                         const std::vector<std::string>& more = {}) {
-    std::vector<std::string> argv{built_program("kuupvod"), "--config", config, "--replay", path, "--pace",
-                                  "realtime"};
+    std::vector<std::string> argv{built_program("kuupvod"), "--config", config, "--replay", path, "--pace", "realtime"};
     argv.insert(argv.end(), more.begin(), more.end());
     return argv;
 }
@@ -61,7 +60,8 @@ std::vector<std::string> kuupvod_replay(const std::string& config, const std::st
 std::string kitti_image_folder(const kuupvo::test::TempDir& dir) {
     const fs::path folder = dir.file("frames");
     fs::create_directories(folder);
-    for (const auto& entry : fs::directory_iterator(fs::path(kuupvo::test::data_path("kitti-mini-straight")) / "image_0"))
+    for (const auto& entry :
+         fs::directory_iterator(fs::path(kuupvo::test::data_path("kitti-mini-straight")) / "image_0"))
         fs::create_symlink(entry.path(), folder / entry.path().filename());
     return folder.string();
 }
@@ -93,8 +93,10 @@ int count_of(const std::vector<std::string>& messages, const std::string& prefix
 }
 }  // namespace
 
-TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 logs; SIGTERM mid-run: STOPPING, "
-          "exit 0, a whole trajectory" * doctest::skip(!kHaveKitti)) {
+TEST_CASE(
+    "kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 logs; SIGTERM mid-run: STOPPING, "
+    "exit 0, a whole trajectory" *
+    doctest::skip(!kHaveKitti)) {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("sigterm");
     kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
@@ -107,8 +109,8 @@ TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 lo
                                         {"camera", {{"width", 1226}, {"height", 370}}}};
     const std::string config = write_config(dir, ring, "file://" + lcm_log + "?mode=w", slow_folder);
     const std::string frames = kitti_image_folder(dir);
-    ChildProcess kuupvod(kuupvod_replay(config, frames, {"--trajectory", dir.file("estimate.tum")}),
-                         dir.file("stdout"), dir.file("stderr"));
+    ChildProcess kuupvod(kuupvod_replay(config, frames, {"--trajectory", dir.file("estimate.tum")}), dir.file("stdout"),
+                         dir.file("stderr"));
 
     std::vector<std::string> messages = notify.receive_until("READY=1", 60.0);
     REQUIRE_MESSAGE(!messages.empty(), read_text(dir.file("stderr")));
@@ -158,7 +160,8 @@ TEST_CASE("kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 lo
     REQUIRE(!messages.empty());
     CHECK(messages.back() == "STOPPING=1");
     CHECK(err.find("SIGTERM: stopping") != std::string::npos);
-    CHECK_MESSAGE(err.find("SIGHUP: reloaded " + config + "; applied now: loop.budget_ms; these take effect only "
+    CHECK_MESSAGE(err.find("SIGHUP: reloaded " + config +
+                           "; applied now: loop.budget_ms; these take effect only "
                            "after a restart: vo.features.max_features") != std::string::npos,
                   err);
     CHECK(err.find("statistics after ") != std::string::npos);
@@ -191,8 +194,8 @@ TEST_CASE("kuupvod: a bad config exits non-zero naming the key paths, before the
     config["loop"]["budget_ms"] = -5;
     config["lcm"]["status_hz"] = 50;
     kuupvo::test::write_file(dir.file("bad.json"), config.dump());
-    ChildProcess kuupvod({built_program("kuupvod"), "--config", dir.file("bad.json"), "--replay", dir.path(),
-                          "--pace", "realtime"},
+    ChildProcess kuupvod({built_program("kuupvod"), "--config", dir.file("bad.json"), "--replay", dir.path(), "--pace",
+                          "realtime"},
                          dir.file("stdout"), dir.file("stderr"));
     const auto code = kuupvod.wait_exit(60.0);
     REQUIRE(code.has_value());
@@ -204,9 +207,10 @@ TEST_CASE("kuupvod: a bad config exits non-zero naming the key paths, before the
     CHECK_FALSE(fs::exists(lcm_log));
 }
 
-TEST_CASE("kuupvod: VO_POSE for every processed frame and VO_STATUS counts that add up, over LCM multicast in a "
-          "private network namespace [skipped unless this process may unshare -n, e.g. as root]" *
-          doctest::skip(!kHaveKitti || !kuupvo::test::can_make_network_namespace())) {
+TEST_CASE(
+    "kuupvod: VO_POSE for every processed frame and VO_STATUS counts that add up, over LCM multicast in a "
+    "private network namespace [skipped unless this process may unshare -n, e.g. as root]" *
+    doctest::skip(!kHaveKitti || !kuupvo::test::can_make_network_namespace())) {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("lcm");
     const std::string config = write_config(dir, ring, kMulticastUrl);
@@ -270,8 +274,8 @@ TEST_CASE("kuupvod: VO_POSE for every processed frame and VO_STATUS counts that 
     for (const auto& s : statuses) CHECK(s[1] == s[2] + s[3]);
     const std::vector<long>& last = statuses.back();
     CHECK(last[0] == int{kuupvo::status_t::STATE_STOPPING});
-    CHECK(last[1] == kKittiFrames);                                 // every frame captured
-    CHECK(last[2] == static_cast<long>(pose_sequences.size()));     // a VO_POSE per processed frame
+    CHECK(last[1] == kKittiFrames);                              // every frame captured
+    CHECK(last[2] == static_cast<long>(pose_sequences.size()));  // a VO_POSE per processed frame
     for (std::size_t i = 1; i < pose_sequences.size(); ++i) CHECK(pose_sequences[i] > pose_sequences[i - 1]);
     REQUIRE(!pose_sequences.empty());
     CHECK(pose_sequences.front() == 0);
@@ -304,8 +308,9 @@ std::string first_of(const std::vector<std::string>& messages, const std::string
 }
 }  // namespace
 
-TEST_CASE("kuupvod: without --replay and with the camera missing it is READY, says camera lost and why, keeps the "
-          "watchdog fed and retries until SIGTERM stops it cleanly") {
+TEST_CASE(
+    "kuupvod: without --replay and with the camera missing it is READY, says camera lost and why, keeps the "
+    "watchdog fed and retries until SIGTERM stops it cleanly") {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("nocamera");
     kuupvo::test::FakeNotifySocket notify(dir.file("notify"), "1000000");  // WatchdogSec=1: a ping per 0.5 s
@@ -371,8 +376,9 @@ TEST_CASE("kuupvod: without --replay and with the camera missing it is READY, sa
     CHECK(statuses.front().message.find("cannot open: No such file or directory") != std::string::npos);
 }
 
-TEST_CASE("kuupvod: without --replay, capture.kind replay or a calibration of another size than the camera mode "
-          "is refused at start") {
+TEST_CASE(
+    "kuupvod: without --replay, capture.kind replay or a calibration of another size than the camera mode "
+    "is refused at start") {
     kuupvo::test::TempDir dir;
     const auto run = [&](const nlohmann::json& config) {
         kuupvo::test::write_file(dir.file("kuupvod.json"), config.dump());
@@ -386,16 +392,20 @@ TEST_CASE("kuupvod: without --replay, capture.kind replay or a calibration of an
     const nlohmann::json lcm_off = {{"lcm", {{"enabled", false}}}};
     nlohmann::json replay = lcm_off;
     replay["capture"]["kind"] = "replay";
-    CHECK(run(replay) == "kuupvod: capture.kind is replay: give --replay PATH to replay a dataset, or set "
-                         "capture.kind to v4l2 or libcamera to run a camera\n");
+    CHECK(run(replay) ==
+          "kuupvod: capture.kind is replay: give --replay PATH to replay a dataset, or set "
+          "capture.kind to v4l2 or libcamera to run a camera\n");
     nlohmann::json other_size = lcm_off;
     other_size["capture"] = {{"width", 640}, {"height", 480}};
-    CHECK(run(other_size) == "kuupvod: capture.width x capture.height (640x480) differs from camera.width x "
-                             "camera.height (1280x720): the calibration must be of the mode the camera runs\n");
+    CHECK(run(other_size) ==
+          "kuupvod: capture.width x capture.height (640x480) differs from camera.width x "
+          "camera.height (1280x720): the calibration must be of the mode the camera runs\n");
 }
 
-TEST_CASE("kuupvod: --summary-json writes the run's counts, stage times, latency and process totals; an unwritable "
-          "output path fails before the run" * doctest::skip(!kHaveKitti)) {
+TEST_CASE(
+    "kuupvod: --summary-json writes the run's counts, stage times, latency and process totals; an unwritable "
+    "output path fails before the run" *
+    doctest::skip(!kHaveKitti)) {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("summaryjson");
     const std::string config = write_config(dir, ring, "memq://", {{"loop", {{"threads", 1}}}});
@@ -408,9 +418,8 @@ TEST_CASE("kuupvod: --summary-json writes the run's counts, stage times, latency
     REQUIRE(refused_code.has_value());
     CHECK(*refused_code == 1);
     const std::string why = read_text(dir.file("refused.err"));
-    CHECK_MESSAGE(why.find("cannot write " + dir.file("missing-folder/summary.json") + ": no folder") !=
-                      std::string::npos,
-                  why);
+    CHECK_MESSAGE(
+        why.find("cannot write " + dir.file("missing-folder/summary.json") + ": no folder") != std::string::npos, why);
     CHECK_FALSE(ring.exists());
 
     ChildProcess kuupvod({built_program("kuupvod"), "--config", config, "--replay", kitti, "--no-progress",

@@ -11,8 +11,8 @@ vo::Odometry tracked_frame() {
     odometry.sequence = 4711;
     odometry.state = vo::TrackingState::tracking;
     odometry.has_pose = true;
-    odometry.T_w_c = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())),
-                          Eigen::Vector3d(1.5, -2.25, 3.0));
+    odometry.T_w_c =
+        Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), Eigen::Vector3d(1.5, -2.25, 3.0));
     odometry.reset_counter = 2;
     odometry.keyframe = true;
     odometry.inliers = 321;

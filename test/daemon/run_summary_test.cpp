@@ -46,9 +46,9 @@ TEST_CASE("run summary: the JSON holds the counts, stage times, latency and proc
         odometry.times[kuupvo::vo::Stage::features] = 2.0 * (k + 1);
         odometry.times[kuupvo::vo::Stage::total] = 10.0;
         odometry.keyframe = k != 1;
-        odometry.keyframe_rule = k == 0 ? kuupvo::vo::KeyframeRule::median_distance
-                               : k == 1 ? kuupvo::vo::KeyframeRule::none
-                                        : kuupvo::vo::KeyframeRule::match_ratio;
+        odometry.keyframe_rule = k == 0   ? kuupvo::vo::KeyframeRule::median_distance
+                                 : k == 1 ? kuupvo::vo::KeyframeRule::none
+                                          : kuupvo::vo::KeyframeRule::match_ratio;
         summary.add(odometry);
         summary.add_latency_ms(20.0 + k);
     }

@@ -22,11 +22,11 @@ Timestamp at_seconds(double s) { return Timestamp::from_seconds(s); }
 TEST_CASE("watchdog policy: pings every half period, only after progress") {
     WatchdogPolicy policy(2 * kSecond);
     CHECK(policy.ping_due(at_seconds(0.0), 0));
-    CHECK_FALSE(policy.ping_due(at_seconds(0.5), 5));   // too soon
+    CHECK_FALSE(policy.ping_due(at_seconds(0.5), 5));  // too soon
     CHECK(policy.ping_due(at_seconds(1.0), 6));
-    CHECK_FALSE(policy.ping_due(at_seconds(2.0), 6));   // stuck: no progress since the last ping
+    CHECK_FALSE(policy.ping_due(at_seconds(2.0), 6));  // stuck: no progress since the last ping
     CHECK_FALSE(policy.ping_due(at_seconds(5.0), 6));
-    CHECK(policy.ping_due(at_seconds(5.1), 7));         // progress again
+    CHECK(policy.ping_due(at_seconds(5.1), 7));  // progress again
 }
 
 TEST_CASE("systemd notify: READY, STATUS, periodic WATCHDOG, none while stuck, STOPPING on a fake NOTIFY_SOCKET") {

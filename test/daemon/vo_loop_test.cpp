@@ -2,21 +2,21 @@
 
 #include <functional>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "daemon/vo_loop.hpp"
-#include "vo/scale/scale_estimator.hpp"
 #include "ipc/lcm_subscriber/vo_subscriber.hpp"
 #include "test/support/data.hpp"
 #include "test/support/fake_notify_socket.hpp"
 #include "test/support/ring_name.hpp"
+#include "vo/scale/scale_estimator.hpp"
 
-using kuupvo::Frame;
 using kuupvo::FakeClock;
+using kuupvo::Frame;
 using kuupvo::Timestamp;
 using kuupvo::daemon::CaptureState;
 using kuupvo::daemon::FrameBudget;
@@ -48,11 +48,11 @@ public:
         odometry_.sequence = frame.sequence;
         odometry_.state = kuupvo::vo::TrackingState::tracking;
         odometry_.has_pose = true;
-        odometry_.T_w_c = kuupvo::Pose(Eigen::Quaterniond::Identity(),
-                                       Eigen::Vector3d(static_cast<double>(frame.sequence), 0, 0));
+        odometry_.T_w_c =
+            kuupvo::Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(static_cast<double>(frame.sequence), 0, 0));
         odometry_.keyframe = frame.sequence % 4 == 0;
-        odometry_.keyframe_rule = odometry_.keyframe ? kuupvo::vo::KeyframeRule::median_distance
-                                                     : kuupvo::vo::KeyframeRule::none;
+        odometry_.keyframe_rule =
+            odometry_.keyframe ? kuupvo::vo::KeyframeRule::median_distance : kuupvo::vo::KeyframeRule::none;
         odometry_.features = 100;
         odometry_.inliers = 80;
         odometry_.times[kuupvo::vo::Stage::total] = static_cast<double>(cost);
@@ -78,10 +78,10 @@ public:
     }
     const std::string& last_error() const override { return error_; }
 
-    std::vector<std::int64_t> processed;              ///< sequences, in order
-    std::vector<std::int64_t> refined;                ///< keyframes whose map refinement ran, in order
+    std::vector<std::int64_t> processed;  ///< sequences, in order
+    std::vector<std::int64_t> refined;    ///< keyframes whose map refinement ran, in order
     std::int64_t refine_ms = 0;
-    std::vector<std::pair<int, int>> load_levels;     ///< every set_load_level call
+    std::vector<std::pair<int, int>> load_levels;  ///< every set_load_level call
     int resets = 0;
 
 private:
@@ -143,8 +143,8 @@ struct LoopRig {
         auto made_budget = FrameBudget::create(config, 20.0);
         REQUIRE(made_budget.ok());
         budget.emplace(std::move(*made_budget));
-        reporter = std::make_unique<kuupvo::daemon::LoopReporter>(notifier, lcm.get(), summary, *budget, 1.0,
-                                                                  clock.now());
+        reporter =
+            std::make_unique<kuupvo::daemon::LoopReporter>(notifier, lcm.get(), summary, *budget, 1.0, clock.now());
         loop = std::make_unique<VoLoop>(*reader, pipeline, *budget,
                                         kuupvo::daemon::VoLoopSinks{lcm.get(), trajectory, summary, *reporter}, clock,
                                         kuupvo::daemon::VoLoopOptions{nullptr, 2.0, latency_origin});
@@ -246,7 +246,8 @@ TEST_CASE("vo loop: a slow pipeline drops exactly the frames it had no time for,
 
 TEST_CASE("vo loop: a keyframe's map refinement runs after its pose is out: in its budget, not in its latency") {
     // Latency from the exposure: the rig writes a frame into the ring only when the loop looks for one.
-    LoopRig rig("refine", [](int) { return 10; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
+    LoopRig rig(
+        "refine", [](int) { return 10; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
     rig.pipeline.refine_ms = 60;
     rig.run_camera(16);
     // Frame 0 is published at 10 ms, then refined until 70 ms; frame 1 (at 50 ms) waits for that, is published at
@@ -267,7 +268,8 @@ TEST_CASE("vo loop: a keyframe's map refinement runs after its pose is out: in i
 }
 
 TEST_CASE("vo loop: a live camera's latency counts from the exposure, in the summary and in VO_STATUS") {
-    LoopRig rig("latency", [](int) { return 120; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
+    LoopRig rig(
+        "latency", [](int) { return 120; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::capture_time);
     rig.run_camera(20);
     rig.reporter->finish(rig.clock.now());
     rig.drain_lcm();
@@ -369,7 +371,8 @@ TEST_CASE("vo loop: load shedding drives the pipeline's load level, and a reload
     config.load_shedding.overruns_to_raise = 2;
     config.load_shedding.slack_frames_to_lower = 4;
     // 90 ms per frame at full quality against the 50 ms budget; each level saves 20 ms, so level 2 fits.
-    LoopRig rig("shed", [](int level) { return 90 - 20 * level; }, config);
+    LoopRig rig(
+        "shed", [](int level) { return 90 - 20 * level; }, config);
     rig.run_camera(40);
     CHECK(rig.budget->shedding_level() == 2);
     const std::vector<std::pair<int, int>> raised{{1, 3}, {2, 3}};
@@ -405,8 +408,9 @@ TEST_CASE("vo loop: the first frame after a camera reconnection restarts trackin
     CHECK(rig.pipeline.resets == 1);
 }
 
-TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status with the reason, and a fed watchdog "
-          "while the capture thread keeps trying; then it streams") {
+TEST_CASE(
+    "vo loop: a camera missing at start gives READY, camera_lost status with the reason, and a fed watchdog "
+    "while the capture thread keeps trying; then it streams") {
     LoopRig rig("camera-away", [](int) { return 10; });
     CaptureState capture;
     capture.link = {kuupvo::capture::CameraLink::waiting, "/dev/video0: cannot open: No such file or directory"};
@@ -444,13 +448,15 @@ TEST_CASE("vo loop: a camera missing at start gives READY, camera_lost status wi
     CHECK(int{rig.statuses.back().state} == int{kuupvo::status_t::STATE_TRACKING});
 }
 
-TEST_CASE("vo loop: poses that moved before the scale's first measurement go out as initialising, counted in the "
-          "summary, until vo.scale.first_scale_wait_s has passed") {
+TEST_CASE(
+    "vo loop: poses that moved before the scale's first measurement go out as initialising, counted in the "
+    "summary, until vo.scale.first_scale_wait_s has passed") {
     // The fake pipeline's keyframes carry no points, so the camera height never measures; no wheels.
     kuupvo::vo::ScaleConfig scale_config;
     scale_config.first_scale_wait_s = 0.3;
-    LoopRig rig("scalewait", [](int) { return std::int64_t{10}; }, LoopConfig{},
-                kuupvo::daemon::LatencyOrigin::ring_write, scale_config);
+    LoopRig rig(
+        "scalewait", [](int) { return std::int64_t{10}; }, LoopConfig{}, kuupvo::daemon::LatencyOrigin::ring_write,
+        scale_config);
     rig.run_camera(12);
     REQUIRE(rig.poses.size() == 12);
     const int tracking = kuupvo::pose_t::STATE_TRACKING, initialising = kuupvo::pose_t::STATE_INITIALISING;

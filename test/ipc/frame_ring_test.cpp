@@ -136,8 +136,7 @@ TEST_CASE("frame ring: many readers never see a torn frame from a fast writer") 
                 // frame n carries the pattern of n mod 256 and the time of n
                 const std::uint64_t n = static_cast<std::uint64_t>(f.capture_time.ns / 50'000'000);
                 Frame expected = frames[n % 256];
-                bool same = f.image.size() == expected.image.size() &&
-                            cv::countNonZero(f.image != expected.image) == 0;
+                bool same = f.image.size() == expected.image.size() && cv::countNonZero(f.image != expected.image) == 0;
                 if (!same) bad.fetch_add(1);
                 if (static_cast<std::int64_t>(n) <= last) out_of_order.fetch_add(1);
                 last = static_cast<std::int64_t>(n);

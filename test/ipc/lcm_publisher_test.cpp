@@ -112,8 +112,7 @@ std::string compare_received(const Receiver& r, const kuupvo::status_t& status) 
     if (p.capture_time_us != 1'700'000'123'456 || p.publish_time_us != 1'700'000'133'000) return "pose times";
     if (p.frame_sequence != 4711) return "frame_sequence";
     if (p.position[0] != 1.5 || p.position[1] != -2.25 || p.position[2] != 3.0) return "position";
-    if (p.orientation[0] != q.w || p.orientation[1] != q.x || p.orientation[2] != q.y ||
-        p.orientation[3] != q.z)
+    if (p.orientation[0] != q.w || p.orientation[1] != q.x || p.orientation[2] != q.y || p.orientation[3] != q.z)
         return "orientation";
     if (p.tracking_state != kuupvo::pose_t::STATE_TRACKING || !p.scale_is_metric || p.reset_counter != 2 ||
         !p.is_keyframe || p.inlier_count != 321 || p.quality != 0.75f)
@@ -130,8 +129,7 @@ std::string compare_received(const Receiver& r, const kuupvo::status_t& status) 
         s.motion_ms != 6.5f || s.total_ms != 24.0f)
         return "status times";
     if (s.feature_count != 1500 || s.inlier_count != 300 || s.keyframes != 42 || s.last_keyframe_rule != "parallax" ||
-        s.load_shedding_level != 1 || s.cpu_percent != 87.5f || s.rss_bytes != 123456789 ||
-        s.message != status.message)
+        s.load_shedding_level != 1 || s.cpu_percent != 87.5f || s.rss_bytes != 123456789 || s.message != status.message)
         return "status details";
     if (!s.scale_is_metric || s.metres_per_vo_unit != 0.0408 || s.scale_relative_sigma != 0.0095f ||
         s.scale_source != kuupvo::status_t::SCALE_SOURCE_FUSED || s.scale_height_measurements != 10 ||
@@ -224,7 +222,8 @@ TEST_CASE("lcm publisher: the lcm block is read strictly") {
     auto empty = kuupvo::config::read(nlohmann::json::parse(R"({"channels": {"status": ""}})"), LcmConfig{}, "lcm");
     REQUIRE_FALSE(empty.ok());
     CHECK(empty.message().find("lcm.channels.status") != std::string::npos);
-    auto same = kuupvo::config::read(nlohmann::json::parse(R"({"channels": {"status": "VO_POSE"}})"), LcmConfig{}, "lcm");
+    auto same =
+        kuupvo::config::read(nlohmann::json::parse(R"({"channels": {"status": "VO_POSE"}})"), LcmConfig{}, "lcm");
     REQUIRE_FALSE(same.ok());
     CHECK(same.message().find("must differ") != std::string::npos);
 }

@@ -67,12 +67,11 @@ TEST_CASE("systemd unit: the settings the daemon relies on are there") {
     std::ostringstream text;
     text << in.rdbuf();
     const std::string unit = text.str();
-    for (const char* line : {"Type=notify", "Restart=on-failure", "User=kuupvo", "SupplementaryGroups=video",
-                             "ConfigurationDirectory=kuupvo", "ProtectSystem=strict", "ReadWritePaths=/dev/shm",
-                             "RemoveIPC=no", "RestrictAddressFamilies=AF_UNIX AF_INET AF_NETLINK",
-                             "DeviceAllow=char-video4linux rw",
-                             "DeviceAllow=char-media rw",
-                             "ExecStart=@bindir@/kuupvod --config /etc/kuupvo/kuupvod.json"}) {
+    for (const char* line :
+         {"Type=notify", "Restart=on-failure", "User=kuupvo", "SupplementaryGroups=video",
+          "ConfigurationDirectory=kuupvo", "ProtectSystem=strict", "ReadWritePaths=/dev/shm", "RemoveIPC=no",
+          "RestrictAddressFamilies=AF_UNIX AF_INET AF_NETLINK", "DeviceAllow=char-video4linux rw",
+          "DeviceAllow=char-media rw", "ExecStart=@bindir@/kuupvod --config /etc/kuupvo/kuupvod.json"}) {
         CHECK_MESSAGE(unit.find(std::string("\n") + line + "\n") != std::string::npos, line);
     }
     CHECK(unit.find("DynamicUser=yes") == std::string::npos);

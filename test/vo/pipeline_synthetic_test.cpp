@@ -127,8 +127,9 @@ DriveAccuracy accuracy_of(const DriveResult& result, const char* name) {
 
 }  // namespace
 
-TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed, ATE under 1 % of the path, "
-          "every turn within 2 degrees") {
+TEST_CASE(
+    "pipeline: a slow fisheye square drive with in-place turns: 98 % posed, ATE under 1 % of the path, "
+    "every turn within 2 degrees") {
     const synth::SynthParams params = slow_fisheye_square(300);
     const vo::PipelineConfig config;  // the defaults: KLT feature tracks on the fisheye's own bearings
     REQUIRE(config.tracking.mode == vo::TrackingMode::feature_tracks);
@@ -157,8 +158,9 @@ TEST_CASE("pipeline: a slow fisheye square drive with in-place turns: 98 % posed
     CHECK(*first_keyframe_rule == vo::KeyframeRule::initialisation);
 }
 
-TEST_CASE("pipeline: fast in-place turns, 9 degrees a frame at 10 Hz, on the fisheye square: 98 % posed, ATE under "
-          "1 % of the path, every turn within 2 degrees") {
+TEST_CASE(
+    "pipeline: fast in-place turns, 9 degrees a frame at 10 Hz, on the fisheye square: 98 % posed, ATE under "
+    "1 % of the path, every turn within 2 degrees") {
     // The thesis's worst case: a quick turn on the spot at a low frame rate, where ORB-SLAM2 loses 38 frames.
     synth::SynthParams params = slow_fisheye_square(150);
     params.fps = 10;
@@ -200,28 +202,30 @@ struct MetricRun {
 };
 }  // namespace
 
-TEST_CASE("pipeline + scale: a rendered fisheye square drive in metres, SE(3) only: ATE within 2 % of the path with "
-          "wheels (5 % noise, slip episodes) and camera height, 4 % with the camera height alone, slips within 1 s") {
+TEST_CASE(
+    "pipeline + scale: a rendered fisheye square drive in metres, SE(3) only: ATE within 2 % of the path with "
+    "wheels (5 % noise, slip episodes) and camera height, 4 % with the camera height alone, slips within 1 s") {
     synth::SynthParams params = slow_fisheye_square(400);
     params.wheel_odometry.slip_sigma = 0.05;
     params.wheel_odometry.slip_episode_share = 0.1;
     MetricRun with_wheels(true), height_only(false);
     std::vector<test::SlipEpisode> true_slips;
-    const DriveResult result = drive(params, vo::PipelineConfig{},
-                                     [&](const synth::Sequence& sequence, int i, const vo::Odometry& odometry) {
-                                         if (i == 0)
-                                             for (const auto& e : sequence.slip_episodes())
-                                                 true_slips.push_back({e.start_s, e.end_s});
-                                         with_wheels.add(sequence, i, odometry);
-                                         height_only.add(sequence, i, odometry);
-                                     });
+    const DriveResult result =
+        drive(params, vo::PipelineConfig{}, [&](const synth::Sequence& sequence, int i, const vo::Odometry& odometry) {
+            if (i == 0)
+                for (const auto& e : sequence.slip_episodes()) true_slips.push_back({e.start_s, e.end_s});
+            with_wheels.add(sequence, i, odometry);
+            height_only.add(sequence, i, odometry);
+        });
     const double wheels_ate = with_wheels.ate_share_of_path(result.reference);
     const double height_ate = height_only.ate_share_of_path(result.reference);
     const vo::MetricOdometry& fused = with_wheels.estimator.last();
     MESSAGE("wheels + height: ATE " << 100 * wheels_ate << " % of the path, " << fused.metres_per_unit << " m/unit ("
-            << vo::scale_source_name(fused.source) << ", " << fused.wheel_measurements << " wheel and "
-            << fused.height_measurements << " height measurements); height only: " << 100 * height_ate << " %; "
-            << true_slips.size() << " slip episodes, " << with_wheels.slips.episodes().size() << " detected");
+                                    << vo::scale_source_name(fused.source) << ", " << fused.wheel_measurements
+                                    << " wheel and " << fused.height_measurements
+                                    << " height measurements); height only: " << 100 * height_ate << " %; "
+                                    << true_slips.size() << " slip episodes, " << with_wheels.slips.episodes().size()
+                                    << " detected");
     CHECK(fused.scale_is_metric);
     CHECK(wheels_ate <= 0.02);
     CHECK(height_only.estimator.last().scale_is_metric);

@@ -20,7 +20,7 @@ using namespace kuupvo;
 namespace {
 
 struct Run {
-    Trajectory estimate;           ///< frames with a pose
+    Trajectory estimate;                 ///< frames with a pose
     std::vector<vo::Odometry> odometry;  ///< every frame
     std::size_t frames = 0;
 };
@@ -101,8 +101,8 @@ TEST_CASE("pipeline: kitti-mini-straight has a pose for 50 of 51 frames with an 
         return v[v.size() / 2];
     };
     MESSAGE("median ms: preprocess " << median(preprocess) << ", features " << median(features) << ", matching "
-                                     << median(matching) << ", motion " << median(motion) << ", total "
-                                     << median(total) << "; keyframes " << keyframes);
+                                     << median(matching) << ", motion " << median(motion) << ", total " << median(total)
+                                     << "; keyframes " << keyframes);
     CHECK(keyframes >= 2);
 }
 
@@ -137,9 +137,10 @@ TEST_CASE("pipeline: kitti-mini-straight in metres from the camera height alone 
     auto se3 = eval::evaluate(*reference, metric, options);
     REQUIRE_MESSAGE(se3.ok(), se3.message());
     const double scale_error = 1.0 / sim3->alignment.scale - 1.0;
-    MESSAGE("kitti-mini-straight, camera height: " << scale.last().height_measurements << " ground planes, "
-            << scale.last().metres_per_unit << " m per unit (relative sigma " << scale.last().relative_sigma << "), scale error " << 100 * scale_error << " %, ATE (SE3) "
-            << se3->ape_translation_m.rmse << " m on " << se3->ref_path_length_m << " m");
+    MESSAGE("kitti-mini-straight, camera height: "
+            << scale.last().height_measurements << " ground planes, " << scale.last().metres_per_unit
+            << " m per unit (relative sigma " << scale.last().relative_sigma << "), scale error " << 100 * scale_error
+            << " %, ATE (SE3) " << se3->ape_translation_m.rmse << " m on " << se3->ref_path_length_m << " m");
     CHECK(scale.last().height_measurements >= 5);
     CHECK(std::abs(scale_error) <= 0.05);
 }

@@ -90,9 +90,12 @@ Result<CalibrateOptions> parse_arguments(const std::vector<std::string>& argumen
         } else if (flag == "--dictionary") {
             board["dictionary"] = value;
         } else if (flag == "--model") {
-            const std::string name = value == "fisheye" ? "kannala_brandt" : value == "pinhole" ? "pinhole_radtan" : value;
+            const std::string name = value == "fisheye"   ? "kannala_brandt"
+                                     : value == "pinhole" ? "pinhole_radtan"
+                                                          : value;
             if (!value_of(name, kCameraModelNames, options.settings.model))
-                return make_error("--model: '" + value + "' is not one of: fisheye, pinhole, kannala_brandt, pinhole_radtan");
+                return make_error("--model: '" + value +
+                                  "' is not one of: fisheye, pinhole, kannala_brandt, pinhole_radtan");
         } else if (flag == "--every") {
             auto n = whole_number_of(flag, value, 1, 100000);
             if (!n) return n.error();
@@ -111,7 +114,8 @@ Result<CalibrateOptions> parse_arguments(const std::vector<std::string>& argumen
                 if (!(*number >= 0)) return make_error("--outlier-floor: " + value + " is negative");
                 options.settings.outlier_floor_px = *number;
             } else {
-                if (!(*number >= 0 && *number <= 170)) return make_error("--undistort-fov: " + value + " is not in [0, 170]");
+                if (!(*number >= 0 && *number <= 170))
+                    return make_error("--undistort-fov: " + value + " is not in [0, 170]");
                 options.undistort_fov_deg = *number;
             }
         } else {
@@ -124,7 +128,8 @@ Result<CalibrateOptions> parse_arguments(const std::vector<std::string>& argumen
     if (options.settings.estimate_k3 && options.settings.model != CameraModelType::pinhole_radtan)
         return make_error("--k3 is for the pinhole model (--model pinhole): the fisheye model always has k1..k4");
     if (options.undistort_fov_deg < 0)
-        options.undistort_fov_deg = options.settings.model == CameraModelType::kannala_brandt ? kFisheyeSampleFov_deg : 0;
+        options.undistort_fov_deg =
+            options.settings.model == CameraModelType::kannala_brandt ? kFisheyeSampleFov_deg : 0;
     if (options.input.empty()) return make_error("no input: give --input FOLDER or --input VIDEO (see --help)");
     if (options.out_dir.empty()) return make_error("no output folder: give --out DIR (see --help)");
     return options;

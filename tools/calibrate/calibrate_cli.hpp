@@ -12,12 +12,12 @@
 namespace kuupvo::calibrate {
 
 struct CalibrateOptions {
-    std::string input;               ///< folder of images or video file
-    std::string out_dir;             ///< where camera.json and the report go
+    std::string input;    ///< folder of images or video file
+    std::string out_dir;  ///< where camera.json and the report go
     vo::BoardSpec board;
     CalibrationSettings settings;
-    int every = 10;                  ///< video: use every n-th frame
-    double undistort_fov_deg = -1;   ///< undistorted sample's horizontal field of view [deg]; < 0: by the model
+    int every = 10;                 ///< video: use every n-th frame
+    double undistort_fov_deg = -1;  ///< undistorted sample's horizontal field of view [deg]; < 0: by the model
     bool help = false;
 };
 

@@ -130,7 +130,8 @@ std::optional<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> fit_board_pose(const 
     cv::cv2eigen(rotation, R);
     Eigen::Vector3d t(tvec[0], tvec[1], tvec[2]);
 
-    const auto perturbed = [](const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, const Eigen::Matrix<double, 6, 1>& d) {
+    const auto perturbed = [](const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0,
+                              const Eigen::Matrix<double, 6, 1>& d) {
         const double angle = d.head<3>().norm();
         const Eigen::Matrix3d dR =
             angle > 0 ? Eigen::AngleAxisd(angle, d.head<3>() / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
@@ -191,8 +192,10 @@ Result<std::optional<CameraCalibration>> fisheye_start(std::vector<BoardView>& v
     const cv::Point2f centre(0.5f * (size.width - 1), 0.5f * (size.height - 1));
     std::vector<const BoardView*> central;
     for (const BoardView& view : views) {
-        const bool near_centre = std::all_of(view.corners.image_points.begin(), view.corners.image_points.end(),
-                                             [&](const cv::Point2f& p) { return cv::norm(p - centre) < kCentralRadiusOfWidth * size.width; });
+        const bool near_centre =
+            std::all_of(view.corners.image_points.begin(), view.corners.image_points.end(), [&](const cv::Point2f& p) {
+                return cv::norm(p - centre) < kCentralRadiusOfWidth * size.width;
+            });
         if (near_centre) central.push_back(&view);
     }
     if (central.size() < 3) return std::optional<CameraCalibration>();
@@ -245,8 +248,11 @@ Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size imag
         if (active.size() < needed)
             return make_error(log::str("too few usable views: ", active.size(), " remain after dropping ",
                                        result.dropped.size(), " (outliers, or too few corners within ",
-                                       kMaxFisheyeAngle_deg, " degrees of the axis) and a calibration needs at "
-                                       "least ", settings.min_views, " (--min-views); the views may be blurred, "
+                                       kMaxFisheyeAngle_deg,
+                                       " degrees of the axis) and a calibration needs at "
+                                       "least ",
+                                       settings.min_views,
+                                       " (--min-views); the views may be blurred, "
                                        "or the lens model wrong"));
         auto solved = solve(active, image_size, settings, guess);
         if (!solved) return solved.error();
@@ -265,7 +271,8 @@ Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size imag
             const Eigen::Vector3d t(solved->tvecs[k][0], solved->tvecs[k][1], solved->tvecs[k][2]);
             const auto error = squared_error(*model, R, t, active[k]->corners);
             const std::size_t n = active[k]->corners.image_points.size();
-            errors.push_back(error ? std::sqrt(*error / static_cast<double>(n)) : std::numeric_limits<double>::infinity());
+            errors.push_back(error ? std::sqrt(*error / static_cast<double>(n))
+                                   : std::numeric_limits<double>::infinity());
             if (error) sum += *error;
             corners += n;
         }
@@ -284,7 +291,8 @@ Result<Calibration> calibrate(const std::vector<BoardView>& views, cv::Size imag
             result.camera = solved->camera;
             result.rms_px = std::sqrt(sum / static_cast<double>(corners));
             for (std::size_t k = 0; k < active.size(); ++k)
-                result.used.push_back({active[k]->name, errors[k], static_cast<int>(active[k]->corners.image_points.size())});
+                result.used.push_back(
+                    {active[k]->name, errors[k], static_cast<int>(active[k]->corners.image_points.size())});
             return result;
         }
         result.dropped.insert(result.dropped.end(), outliers.begin(), outliers.end());

@@ -37,8 +37,8 @@ struct ViewError {
 
 struct Calibration {
     CameraCalibration camera;
-    double rms_px = 0;              ///< RMS reprojection error over every corner of the views used [px]
-    std::vector<ViewError> used;    ///< in the order given
+    double rms_px = 0;            ///< RMS reprojection error over every corner of the views used [px]
+    std::vector<ViewError> used;  ///< in the order given
     /// Outliers, with the error that made them one; infinite for a fisheye view left with too few corners within
     /// 85 degrees of the axis, where OpenCV's solver cannot start from.
     std::vector<ViewError> dropped;

@@ -77,12 +77,13 @@ cv::Mat coverage_heat_map(const Coverage& coverage, const std::vector<BoardView>
     const cv::Size size = heat.size();
     const int rim_u = static_cast<int>(std::lround(0.5 * size.width * (1 - kRimStart)));
     const int rim_v = static_cast<int>(std::lround(0.5 * size.height * (1 - kRimStart)));
-    cv::rectangle(heat, cv::Rect(rim_u, rim_v, size.width - 2 * rim_u, size.height - 2 * rim_v), cv::Scalar(255, 255, 255), 1);
-    const std::string caption = log::str("views per pixel, most ", static_cast<int>(most), "; image ",
-                                         fixed(100 * coverage.image_fraction, 0), " %, rim (outside the box) ",
-                                         fixed(100 * coverage.rim_fraction, 0), " % covered");
-    cv::putText(heat, caption, cv::Point(8, size.height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
-                cv::LINE_AA);
+    cv::rectangle(heat, cv::Rect(rim_u, rim_v, size.width - 2 * rim_u, size.height - 2 * rim_v),
+                  cv::Scalar(255, 255, 255), 1);
+    const std::string caption =
+        log::str("views per pixel, most ", static_cast<int>(most), "; image ", fixed(100 * coverage.image_fraction, 0),
+                 " %, rim (outside the box) ", fixed(100 * coverage.rim_fraction, 0), " % covered");
+    cv::putText(heat, caption, cv::Point(8, size.height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
+                1, cv::LINE_AA);
     return heat;
 }
 
@@ -105,14 +106,17 @@ std::string report_text(const Calibration& calibration, const Coverage& coverage
     text += log::str("coverage: ", fixed(100 * coverage.image_fraction, 1), " % of the image, ",
                      fixed(100 * coverage.rim_fraction, 1), " % of its rim (the outer third towards each edge)\n");
     if (coverage.image_fraction < kThinImageCoverage || coverage.rim_fraction < kThinRimCoverage)
-        text += "advice: the board covered too little of the image; add views with the board near the edges and "
-                "corners (see coverage.png), or the distortion there is a guess\n";
+        text +=
+            "advice: the board covered too little of the image; add views with the board near the edges and "
+            "corners (see coverage.png), or the distortion there is a guess\n";
     text += "\nviews used (RMS error [px], corners):\n";
-    for (const ViewError& e : calibration.used) text += "  " + e.name + "  " + fixed(e.rms_px, 3) + "  " + std::to_string(e.corners) + "\n";
+    for (const ViewError& e : calibration.used)
+        text += "  " + e.name + "  " + fixed(e.rms_px, 3) + "  " + std::to_string(e.corners) + "\n";
     text += log::str("\noutliers dropped: ", calibration.dropped.size(), "\n");
     for (const ViewError& e : calibration.dropped)
         text += "  " + e.name + "  " +
-                (std::isfinite(e.rms_px) ? fixed(e.rms_px, 3) + " px" : std::string("too few corners near enough the axis")) +
+                (std::isfinite(e.rms_px) ? fixed(e.rms_px, 3) + " px"
+                                         : std::string("too few corners near enough the axis")) +
                 "\n";
     if (!inputs.no_board.empty()) {
         text += log::str("\nimages without the board: ", inputs.no_board.size(), "\n");
@@ -134,7 +138,8 @@ Status write_outputs(const std::string& folder, const Calibration& calibration, 
     if (ec) return make_error("cannot create " + folder + ": " + ec.message());
     const fs::path root(folder);
     if (auto ok = write_text_file((root / "camera.json").string(), camera_block(calibration.camera)); !ok) return ok;
-    if (auto ok = write_text_file((root / "report.txt").string(), report_text(calibration, coverage, inputs)); !ok) return ok;
+    if (auto ok = write_text_file((root / "report.txt").string(), report_text(calibration, coverage, inputs)); !ok)
+        return ok;
     const fs::path heat_file = root / "coverage.png";
     if (!cv::imwrite(heat_file.string(), coverage_heat_map(coverage, views)))
         return make_error("cannot write " + heat_file.string());
@@ -146,9 +151,11 @@ Status write_outputs(const std::string& folder, const Calibration& calibration, 
     auto undistorter = vo::Undistorter::create(*camera, pinhole);
     if (!undistorter) return make_error("undistorted sample: " + undistorter.message());
     cv::Mat undistorted;
-    if (auto ok = undistorter->apply(sample, undistorted); !ok) return make_error("undistorted sample: " + ok.message());
+    if (auto ok = undistorter->apply(sample, undistorted); !ok)
+        return make_error("undistorted sample: " + ok.message());
     const fs::path undistorted_file = root / "undistorted.png";
-    if (!cv::imwrite(undistorted_file.string(), undistorted)) return make_error("cannot write " + undistorted_file.string());
+    if (!cv::imwrite(undistorted_file.string(), undistorted))
+        return make_error("cannot write " + undistorted_file.string());
     return {};
 }
 

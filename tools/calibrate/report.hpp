@@ -13,9 +13,9 @@
 namespace kuupvo::calibrate {
 
 struct Coverage {
-    cv::Mat views_per_pixel;   ///< CV_16UC1: in how many views the board's outline covered each pixel
-    double image_fraction = 0; ///< share of the image's pixels covered by at least one view
-    double rim_fraction = 0;   ///< the same share of the rim: pixels in the outer third towards every edge
+    cv::Mat views_per_pixel;    ///< CV_16UC1: in how many views the board's outline covered each pixel
+    double image_fraction = 0;  ///< share of the image's pixels covered by at least one view
+    double rim_fraction = 0;    ///< the same share of the rim: pixels in the outer third towards every edge
 };
 
 /// The coverage of the views that went into a calibration.
@@ -26,11 +26,11 @@ Coverage board_coverage(const std::vector<BoardView>& views, cv::Size image_size
 cv::Mat coverage_heat_map(const Coverage& coverage, const std::vector<BoardView>& views);
 
 struct CalibrationInputs {
-    std::string path;                  ///< the folder or video
-    std::string board;                 ///< the board's description
-    int images = 0;                    ///< images looked at
-    std::vector<std::string> skipped;  ///< files that could not be read
-    std::vector<std::string> no_board; ///< images without the board
+    std::string path;                   ///< the folder or video
+    std::string board;                  ///< the board's description
+    int images = 0;                     ///< images looked at
+    std::vector<std::string> skipped;   ///< files that could not be read
+    std::vector<std::string> no_board;  ///< images without the board
 };
 
 /// The report as plain text: the lens, RMS, every view's error, the outliers dropped, the coverage and advice

@@ -25,8 +25,8 @@ Result<Similarity> umeyama(const std::vector<Eigen::Vector3d>& est, const std::v
         return make_error(log::str("alignment needs as many estimate points (", est.size(), ") as reference points (",
                                    ref.size(), ")"));
     if (count > est.size())
-        return make_error(log::str("alignment over the first ", count, " poses, but only ", est.size(),
-                                   " pairs exist"));
+        return make_error(
+            log::str("alignment over the first ", count, " poses, but only ", est.size(), " pairs exist"));
     const std::size_t n = count == 0 ? est.size() : count;
     if (n < 3) return make_error(log::str("alignment needs at least 3 pose pairs, got ", n));
 
@@ -60,7 +60,7 @@ Result<Similarity> umeyama(const std::vector<Eigen::Vector3d>& est, const std::v
     if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2) = -1;
     Similarity result;
     result.R_ref_est = svd.matrixU() * S.asDiagonal() * svd.matrixV().transpose();
-    result.scale = with_scale ? d.dot(S) / variance_est : 1.0;  // eq. 42
+    result.scale = with_scale ? d.dot(S) / variance_est : 1.0;                 // eq. 42
     result.t_ref_est = mean_ref - result.scale * result.R_ref_est * mean_est;  // eq. 41
     return result;
 }

@@ -35,8 +35,9 @@ std::vector<double> seconds_of(const std::vector<Timestamp>& stamps) {
 
 Result<Association> associate_by_time(const Trajectory& ref, const Trajectory& est, double max_diff_s) {
     if (!ref.has_stamps() || !est.has_stamps())
-        return make_error("association by time needs timestamps in both trajectories (use index association, or "
-                          "give KITTI files their times file)");
+        return make_error(
+            "association by time needs timestamps in both trajectories (use index association, or "
+            "give KITTI files their times file)");
     if (!(max_diff_s >= 0)) return make_error(log::str("maximum time difference ", max_diff_s, " s is negative"));
     // As evo: walk the trajectory with fewer poses so that none of its poses is lost.
     const bool ref_is_longer = ref.size() > est.size();

@@ -9,8 +9,8 @@ namespace kuupvo::eval {
 namespace {
 
 nlohmann::json stats_json(const ErrorStats& s) {
-    return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
-            {"min", s.min},     {"max", s.max},   {"sse", s.sse}};
+    return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
+            {"std", s.std},     {"min", s.min},   {"max", s.max},   {"sse", s.sse}};
 }
 
 std::string stats_row(const char* name, const char* unit, const ErrorStats& s) {
@@ -23,9 +23,8 @@ std::string stats_row(const char* name, const char* unit, const ErrorStats& s) {
 }  // namespace
 
 Result<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const EvalOptions& options) {
-    auto association = options.associate_by == AssociateBy::time
-                           ? associate_by_time(ref, est, options.max_time_diff_s)
-                           : associate_by_index(ref, est);
+    auto association = options.associate_by == AssociateBy::time ? associate_by_time(ref, est, options.max_time_diff_s)
+                                                                 : associate_by_index(ref, est);
     if (!association) return association.error();
 
     EvalReport report;
@@ -38,8 +37,8 @@ Result<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const 
     report.ref_path_length_m = pair.ref.path_length();
 
     if (options.align != AlignMode::none) {
-        auto alignment = umeyama(pair.est.positions(), pair.ref.positions(), options.align == AlignMode::sim3,
-                                 options.align_first);
+        auto alignment =
+            umeyama(pair.est.positions(), pair.ref.positions(), options.align == AlignMode::sim3, options.align_first);
         if (!alignment) return alignment.error();
         report.alignment = *alignment;
         pair.est = transformed(pair.est, report.alignment);
@@ -67,16 +66,16 @@ Result<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const 
 std::string format_table(const EvalReport& report) {
     const EvalOptions& o = report.options;
     std::ostringstream out;
-    out << "poses: reference " << report.ref_poses << ", estimate " << report.est_poses << ", paired "
-        << report.pairs << " (by " << (o.associate_by == AssociateBy::time ? "time" : "index");
+    out << "poses: reference " << report.ref_poses << ", estimate " << report.est_poses << ", paired " << report.pairs
+        << " (by " << (o.associate_by == AssociateBy::time ? "time" : "index");
     if (o.associate_by == AssociateBy::time) out << ", max diff " << o.max_time_diff_s << " s";
     char coverage[64];
     std::snprintf(coverage, sizeof coverage, "%.2f %%", 100.0 * report.coverage);
     out << "), coverage " << coverage << ", reference path " << report.ref_path_length_m << " m\n";
     out << "alignment: " << align_mode_name(o.align);
     if (o.align != AlignMode::none) {
-        out << (o.align_first ? log::str(" on the first ", o.align_first, " pairs") : std::string())
-            << ", scale " << report.alignment.scale << ", rotation "
+        out << (o.align_first ? log::str(" on the first ", o.align_first, " pairs") : std::string()) << ", scale "
+            << report.alignment.scale << ", rotation "
             << Eigen::AngleAxisd(report.alignment.R_ref_est).angle() * 180.0 / M_PI << " deg, translation ["
             << report.alignment.t_ref_est.transpose() << "] m";
     }
@@ -122,11 +121,12 @@ nlohmann::json to_json(const EvalReport& report) {
         {"max_time_diff_s", o.max_time_diff_s},
         {"align", std::string(align_mode_name(o.align))},
         {"align_first", o.align_first},
-        {"rpe", {{"delta", o.rpe.delta},
-                 {"unit", std::string(delta_unit_name(o.rpe.unit))},
-                 {"all_pairs", o.rpe.all_pairs},
-                 {"pairs_from_reference", o.rpe.pairs_from_reference},
-                 {"relative_tolerance", o.rpe.relative_tolerance}}},
+        {"rpe",
+         {{"delta", o.rpe.delta},
+          {"unit", std::string(delta_unit_name(o.rpe.unit))},
+          {"all_pairs", o.rpe.all_pairs},
+          {"pairs_from_reference", o.rpe.pairs_from_reference},
+          {"relative_tolerance", o.rpe.relative_tolerance}}},
         {"kitti_lengths_m", o.kitti_lengths_m},
         {"kitti_step", o.kitti_step},
     };
@@ -135,12 +135,13 @@ nlohmann::json to_json(const EvalReport& report) {
     j["reference_path_length_m"] = report.ref_path_length_m;
     nlohmann::json rotation = nlohmann::json::array();
     for (int r = 0; r < 3; ++r)
-        rotation.push_back({report.alignment.R_ref_est(r, 0), report.alignment.R_ref_est(r, 1),
-                            report.alignment.R_ref_est(r, 2)});
-    j["alignment"] = {{"scale", report.alignment.scale},
-                      {"rotation", rotation},
-                      {"translation_m",
-                       {report.alignment.t_ref_est.x(), report.alignment.t_ref_est.y(), report.alignment.t_ref_est.z()}}};
+        rotation.push_back(
+            {report.alignment.R_ref_est(r, 0), report.alignment.R_ref_est(r, 1), report.alignment.R_ref_est(r, 2)});
+    j["alignment"] = {
+        {"scale", report.alignment.scale},
+        {"rotation", rotation},
+        {"translation_m",
+         {report.alignment.t_ref_est.x(), report.alignment.t_ref_est.y(), report.alignment.t_ref_est.z()}}};
     j["ape"] = {{"translation_m", stats_json(report.ape_translation_m)},
                 {"rotation_deg", stats_json(report.ape_rotation_deg)}};
     j["rpe"] = {{"translation_m", stats_json(report.rpe_translation_m)},

@@ -22,10 +22,10 @@ struct EvalOptions {
     AssociateBy associate_by = AssociateBy::time;
     double max_time_diff_s = 0.01;  ///< evo's default
     AlignMode align = AlignMode::none;
-    std::size_t align_first = 0;    ///< align on the first N pairs only; 0: all
+    std::size_t align_first = 0;  ///< align on the first N pairs only; 0: all
     RpeOptions rpe;
     std::vector<double> kitti_lengths_m = kitti_standard_lengths();
-    std::size_t kitti_step = 10;    ///< frames between segment starts, as the devkit
+    std::size_t kitti_step = 10;  ///< frames between segment starts, as the devkit
 };
 
 struct EvalReport {

@@ -16,8 +16,7 @@ namespace {
 
 using namespace kuupvo;
 
-kuupvo::Result<Trajectory> read_input(const std::string& file, TrajectoryFormat format,
-                                      const std::string& times_file) {
+kuupvo::Result<Trajectory> read_input(const std::string& file, TrajectoryFormat format, const std::string& times_file) {
     if (format == TrajectoryFormat::kitti) return read_kitti(file, times_file);
     return read_trajectory(file, format);
 }

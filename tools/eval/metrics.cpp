@@ -143,9 +143,8 @@ Result<KittiResult> kitti_metric(const Trajectory& ref, const Trajectory& est, c
         stats.length_m = length;
         double t_sum = 0, r_sum = 0;
         for (std::size_t first = 0; first < ref.size(); first += step) {
-            const auto last_it =
-                std::upper_bound(distances.begin() + static_cast<std::ptrdiff_t>(first), distances.end(),
-                                 distances[first] + length);
+            const auto last_it = std::upper_bound(distances.begin() + static_cast<std::ptrdiff_t>(first),
+                                                  distances.end(), distances[first] + length);
             if (last_it == distances.end()) continue;
             const std::size_t last = static_cast<std::size_t>(last_it - distances.begin());
             const Pose delta_ref = ref.poses[first].inverse() * ref.poses[last];

@@ -28,7 +28,7 @@ enum class DeltaUnit { frames, metres };
 std::string_view delta_unit_name(DeltaUnit unit);
 
 struct RpeOptions {
-    double delta = 1;                   ///< pair spacing, in frames (whole number >= 1) or metres (> 0)
+    double delta = 1;  ///< pair spacing, in frames (whole number >= 1) or metres (> 0)
     DeltaUnit unit = DeltaUnit::frames;
     bool all_pairs = false;             ///< every start pose instead of consecutive, non-overlapping pairs
     bool pairs_from_reference = false;  ///< measure the path in metres along the reference (evo: along the estimate)
@@ -51,13 +51,13 @@ Result<RpeErrors> rpe(const Trajectory& ref, const Trajectory& est, const RpeOpt
 struct KittiSegmentStats {
     double length_m = 0;
     std::size_t segments = 0;
-    double translation_percent = 0;      ///< mean |t(E)| / L * 100
-    double rotation_deg_per_100m = 0;    ///< mean angle(E) / L in degrees per 100 m
+    double translation_percent = 0;    ///< mean |t(E)| / L * 100
+    double rotation_deg_per_100m = 0;  ///< mean angle(E) / L in degrees per 100 m
 };
 struct KittiResult {
     std::vector<KittiSegmentStats> per_length;  ///< lengths with at least one segment
     std::size_t segments = 0;
-    double translation_percent = 0;    ///< mean over all segments of all lengths, as the devkit averages
+    double translation_percent = 0;  ///< mean over all segments of all lengths, as the devkit averages
     double rotation_deg_per_100m = 0;
 };
 /// The benchmark's lengths.

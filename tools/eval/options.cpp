@@ -133,19 +133,26 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             status = parse_value(flag, value, cl.eval.max_time_diff_s);
             if (status && cl.eval.max_time_diff_s < 0) status = make_error(flag + ": must not be negative");
         } else if (flag == "--align") {
-            if (value == "none") cl.eval.align = AlignMode::none;
-            else if (value == "se3") cl.eval.align = AlignMode::se3;
-            else if (value == "sim3") cl.eval.align = AlignMode::sim3;
-            else return make_error(log::str(flag, ": '", value, "' is not none, se3 or sim3"));
+            if (value == "none")
+                cl.eval.align = AlignMode::none;
+            else if (value == "se3")
+                cl.eval.align = AlignMode::se3;
+            else if (value == "sim3")
+                cl.eval.align = AlignMode::sim3;
+            else
+                return make_error(log::str(flag, ": '", value, "' is not none, se3 or sim3"));
         } else if (flag == "--align-first") {
             status = parse_value(flag, value, cl.eval.align_first);
             if (status && cl.eval.align_first < 3) status = make_error(flag + ": needs at least 3 pairs");
         } else if (flag == "--rpe-delta") {
             status = parse_value(flag, value, cl.eval.rpe.delta);
         } else if (flag == "--rpe-unit") {
-            if (value == "frames" || value == "f") cl.eval.rpe.unit = DeltaUnit::frames;
-            else if (value == "m") cl.eval.rpe.unit = DeltaUnit::metres;
-            else return make_error(log::str(flag, ": '", value, "' is not frames or m"));
+            if (value == "frames" || value == "f")
+                cl.eval.rpe.unit = DeltaUnit::frames;
+            else if (value == "m")
+                cl.eval.rpe.unit = DeltaUnit::metres;
+            else
+                return make_error(log::str(flag, ": '", value, "' is not frames or m"));
         } else if (flag == "--rpe-tolerance") {
             status = parse_value(flag, value, cl.eval.rpe.relative_tolerance);
             if (status && cl.eval.rpe.relative_tolerance < 0) status = make_error(flag + ": must not be negative");

@@ -59,8 +59,10 @@ Result<std::string> python_with_matplotlib() {
         if (status && *status == 0) return python;
         tried += "\n  " + python + ": " + (status ? std::string("no matplotlib") : status.message());
     }
-    return make_error("the plot needs python3 with matplotlib (Debian package python3-matplotlib; or set "
-                      "KUUPVO_PYTHON to an interpreter that has it); tried:" + tried);
+    return make_error(
+        "the plot needs python3 with matplotlib (Debian package python3-matplotlib; or set "
+        "KUUPVO_PYTHON to an interpreter that has it); tried:" +
+        tried);
 }
 
 }  // namespace
@@ -106,8 +108,8 @@ Status write_plot(const EvalReport& report, const std::string& png_file, const s
     std::filesystem::remove(data_file, ignored);
     if (!status) return status.error();
     if (*status != 0)
-        return make_error(log::str(script, " could not draw ", png_file, " (exit status ", *status,
-                                   "; its message is above)"));
+        return make_error(
+            log::str(script, " could not draw ", png_file, " (exit status ", *status, "; its message is above)"));
     return {};
 }
 

@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
             return fail("unknown argument or missing value: '" + arg + "'\n" + kUsage, 2);
         }
     }
-    if (device.empty() || sequence.empty()) return fail(std::string("--device and --sequence are needed\n") + kUsage, 2);
+    if (device.empty() || sequence.empty())
+        return fail(std::string("--device and --sequence are needed\n") + kUsage, 2);
 
     auto source = capture::open_replay(sequence, replay);
     if (!source) return fail(source.message());

@@ -19,7 +19,9 @@ Result<std::unique_ptr<V4l2Output>> V4l2Output::open(const std::string& device, 
     const int fd = ::open(device.c_str(), O_RDWR | O_CLOEXEC);
     if (fd < 0) return make_error(device + ": cannot open: " + std::strerror(errno));
     std::unique_ptr<V4l2Output> output(new V4l2Output(device, fd, width, height));
-    const auto failed = [&](const std::string& what) { return make_error(device + ": " + what + ": " + std::strerror(errno)); };
+    const auto failed = [&](const std::string& what) {
+        return make_error(device + ": " + what + ": " + std::strerror(errno));
+    };
 
     v4l2_capability caps{};
     if (xioctl(fd, VIDIOC_QUERYCAP, &caps) != 0) return failed("not a V4L2 device (VIDIOC_QUERYCAP)");

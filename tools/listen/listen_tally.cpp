@@ -36,7 +36,8 @@ bool ListenTally::stopping_seen() const {
 std::vector<std::string> ListenTally::disagreements() const {
     std::vector<std::string> out;
     if (statuses_not_adding_up_ > 0)
-        out.push_back(std::to_string(statuses_not_adding_up_) + " status messages where captured != processed + dropped");
+        out.push_back(std::to_string(statuses_not_adding_up_) +
+                      " status messages where captured != processed + dropped");
     if (sequences_not_rising_ > 0)
         out.push_back(std::to_string(sequences_not_rising_) + " poses whose frame_sequence did not rise");
     if (stopping_seen() && static_cast<std::int64_t>(poses_) != last_status_->frames_processed) {
@@ -75,8 +76,7 @@ Pose T_w_c_of(const kuupvo::pose_t& pose) {
 
 std::string pose_text(const kuupvo::pose_t& pose) {
     char line[200];
-    std::snprintf(line, sizeof line,
-                  "frame %lld %s: position %.3f %.3f %.3f, %d inliers, quality %.2f, %d resets%s",
+    std::snprintf(line, sizeof line, "frame %lld %s: position %.3f %.3f %.3f, %d inliers, quality %.2f, %d resets%s",
                   static_cast<long long>(pose.frame_sequence), tracking_name(pose.tracking_state), pose.position[0],
                   pose.position[1], pose.position[2], pose.inlier_count, static_cast<double>(pose.quality),
                   pose.reset_counter, pose.is_keyframe ? ", keyframe" : "");

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include <kuupvo/pose_t.hpp>
-#include "common/pose.hpp"
 #include <kuupvo/status_t.hpp>
+#include "common/pose.hpp"
 
 namespace kuupvo::listen {
 

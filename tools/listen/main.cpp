@@ -85,8 +85,7 @@ int main(int argc, char** argv) {
                                  {[&](const kuupvo::pose_t& pose) {
                                       tally.add(pose);
                                       if (pose.tracking_state == kuupvo::pose_t::STATE_TRACKING &&
-                                          (tracked.empty() ||
-                                           pose.capture_time_us * 1000 > tracked.stamps.back().ns)) {
+                                          (tracked.empty() || pose.capture_time_us * 1000 > tracked.stamps.back().ns)) {
                                           tracked.poses.push_back(listen::T_w_c_of(pose));
                                           tracked.stamps.push_back(Timestamp::from_ns(pose.capture_time_us * 1000));
                                       }

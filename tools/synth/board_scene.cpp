@@ -54,7 +54,8 @@ BoardScene::BoardScene(const SynthParams& params, vo::CameraModel camera, vo::Ca
     for (int v = 0; v < backdrop_.rows; ++v) {
         float* row = backdrop_.ptr<float>(v);
         for (int u = 0; u < backdrop_.cols; ++u)
-            if (std::isnan(bearings_[static_cast<std::size_t>(v) * backdrop_.cols + u].x())) row[u] = 0.0f;  // outside the lens
+            if (std::isnan(bearings_[static_cast<std::size_t>(v) * backdrop_.cols + u].x()))
+                row[u] = 0.0f;  // outside the lens
     }
 }
 
@@ -69,7 +70,8 @@ std::vector<Eigen::Vector3d> BoardScene::inner_corners_in_print() const {
 }
 
 bool BoardScene::fits(const Pose& T_c_p) const {
-    const double width = print_.texels.cols * print_.metres_per_texel, height = print_.texels.rows * print_.metres_per_texel;
+    const double width = print_.texels.cols * print_.metres_per_texel,
+                 height = print_.texels.rows * print_.metres_per_texel;
     const auto inside = [&](const Eigen::Vector3d& p_p) {
         const auto uv = camera_.project(T_c_p * p_p);
         return uv && uv->x() >= kImageMargin_px && uv->y() >= kImageMargin_px &&
@@ -99,8 +101,8 @@ Status BoardScene::place_views() {
         bool placed = false;
         for (int attempt = 0; attempt < kPoseTries && !placed; ++attempt) {
             // Aim at a pixel drawn uniformly over the image, so the rim gets its share of views.
-            const auto aim = camera_.unproject(Eigen::Vector2d(rng.uniform(0, camera_.width() - 1),
-                                                               rng.uniform(0, camera_.height() - 1)));
+            const auto aim = camera_.unproject(
+                Eigen::Vector2d(rng.uniform(0, camera_.width() - 1), rng.uniform(0, camera_.height() - 1)));
             if (!aim || aim->z() < 0.1) continue;
             const double span = rng.uniform(p.min_span_deg, p.max_span_deg) * kDegree;
             const double distance = 0.5 * board_width / std::tan(0.5 * span);
@@ -108,8 +110,7 @@ Status BoardScene::place_views() {
             const Eigen::Vector3d sight = aim->normalized();
             Eigen::Vector3d across = sight.unitOrthogonal();
             across = Eigen::AngleAxisd(rng.uniform(0, 360) * kDegree, sight) * across;
-            const Eigen::Vector3d z_p =
-                Eigen::AngleAxisd(rng.uniform(0, p.max_tilt_deg) * kDegree, across) * sight;
+            const Eigen::Vector3d z_p = Eigen::AngleAxisd(rng.uniform(0, p.max_tilt_deg) * kDegree, across) * sight;
             // Its x axis follows the camera's x axis, turned about the normal by up to max_roll_deg.
             Eigen::Vector3d x_p = Eigen::Vector3d::UnitX() - z_p.x() * z_p;
             if (x_p.norm() < 1e-3) x_p = Eigen::Vector3d::UnitY() - z_p.y() * z_p;
@@ -141,8 +142,9 @@ cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
     double u_min = width, u_max = -1, v_min = height, v_max = -1;
     for (int k = 0; k <= kOutlineSamples; ++k) {
         const double s = static_cast<double>(k) / kOutlineSamples;
-        for (const Eigen::Vector3d& p_p : {Eigen::Vector3d(s * print_width, 0, 0), Eigen::Vector3d(s * print_width, print_height, 0),
-                                           Eigen::Vector3d(0, s * print_height, 0), Eigen::Vector3d(print_width, s * print_height, 0)}) {
+        for (const Eigen::Vector3d& p_p :
+             {Eigen::Vector3d(s * print_width, 0, 0), Eigen::Vector3d(s * print_width, print_height, 0),
+              Eigen::Vector3d(0, s * print_height, 0), Eigen::Vector3d(print_width, s * print_height, 0)}) {
             const auto uv = camera_.project(T_c_p * p_p);
             if (!uv) {  // part of the print is outside the lens's field of view: trace the whole image
                 u_min = v_min = -1e9;
@@ -155,8 +157,10 @@ cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
             v_max = std::max(v_max, uv->y());
         }
     }
-    const int u0 = std::max(0, static_cast<int>(std::floor(u_min)) - 2), u1 = std::min(width - 1, static_cast<int>(std::ceil(u_max)) + 2);
-    const int v0 = std::max(0, static_cast<int>(std::floor(v_min)) - 2), v1 = std::min(height - 1, static_cast<int>(std::ceil(v_max)) + 2);
+    const int u0 = std::max(0, static_cast<int>(std::floor(u_min)) - 2),
+              u1 = std::min(width - 1, static_cast<int>(std::ceil(u_max)) + 2);
+    const int v0 = std::max(0, static_cast<int>(std::floor(v_min)) - 2),
+              v1 = std::min(height - 1, static_cast<int>(std::ceil(v_max)) + 2);
     // The interpolation below needs two pixel centres each way; a print that thin at the image's edge shows nothing.
     if (u1 - u0 < 1 || v1 - v0 < 1) return radiance;
 
@@ -222,9 +226,7 @@ cv::Mat BoardScene::render_radiance(const Pose& T_c_p) const {
     return radiance;
 }
 
-cv::Mat BoardScene::render(int view) const {
-    return sensor_.encode(render_radiance(pattern_pose(view)), view, 0.0);
-}
+cv::Mat BoardScene::render(int view) const { return sensor_.encode(render_radiance(pattern_pose(view)), view, 0.0); }
 
 Status write_board_views(const BoardScene& scene, const std::string& folder, const Progress& progress) {
     namespace fs = std::filesystem;
@@ -246,7 +248,8 @@ Status write_board_views(const BoardScene& scene, const std::string& folder, con
         poses += "\n";
     }
     if (auto ok = write_text_file((root / "board_poses.txt").string(), poses); !ok) return ok;
-    return write_images(root / "image_0", scene.views(), [&scene](int k) { return scene.render(k); }, progress);
+    return write_images(
+        root / "image_0", scene.views(), [&scene](int k) { return scene.render(k); }, progress);
 }
 
 }  // namespace kuupvo::synth

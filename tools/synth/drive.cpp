@@ -134,9 +134,7 @@ Pose Drive::camera_pose(double t, const Terrain& terrain, const CameraParams& ca
     const double cp = std::cos(pitch), sp = std::sin(pitch);
     // Camera axes in the body frame: x right, y down, z along the optical axis (forward, pitched down).
     Eigen::Matrix3d r_b_c;
-    r_b_c << 0, -sp, cp,
-            -1, 0, 0,
-             0, -cp, -sp;
+    r_b_c << 0, -sp, cp, -1, 0, 0, 0, -cp, -sp;
     const Pose body_from_camera(r_b_c, Eigen::Vector3d(camera.mount_forward_m, 0, camera.mount_height_m));
     return body_pose(t, terrain) * body_from_camera;
 }

@@ -15,9 +15,9 @@ class Terrain;
 
 /// Position and heading of the rover on the ground plane, and the distance its centre has travelled.
 struct PlanarState {
-    double x = 0, y = 0;   ///< [m], world frame
-    double yaw = 0;        ///< heading, counter-clockwise from world +x [rad]
-    double distance = 0;   ///< path length driven so far [m]; in-place turns add nothing
+    double x = 0, y = 0;  ///< [m], world frame
+    double yaw = 0;       ///< heading, counter-clockwise from world +x [rad]
+    double distance = 0;  ///< path length driven so far [m]; in-place turns add nothing
 };
 
 class Drive {

@@ -27,9 +27,7 @@ double thread_cpu_seconds() {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-double seconds_since(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 /// Renders up to 50 frames without writing them and prints the CPU time per frame.
 int bench(int frames_in_all, int width, int height, const std::function<cv::Mat(int)>& render) {
@@ -46,9 +44,10 @@ int bench(int frames_in_all, int width, int height, const std::function<cv::Mat(
     std::sort(sorted.begin(), sorted.end());
     double sum = 0;
     for (double m : ms) sum += m;
-    std::printf("render %dx%d, %d frames, CPU time of one thread: mean %.1f ms, median %.1f ms, max %.1f ms per "
-                "frame (wall %.1f ms)\n",
-                width, height, frames, sum / frames, sorted[sorted.size() / 2], sorted.back(), wall_ms);
+    std::printf(
+        "render %dx%d, %d frames, CPU time of one thread: mean %.1f ms, median %.1f ms, max %.1f ms per "
+        "frame (wall %.1f ms)\n",
+        width, height, frames, sum / frames, sorted[sorted.size() / 2], sorted.back(), wall_ms);
     return 0;
 }
 
@@ -72,8 +71,8 @@ int board_views(const kuupvo::synth::SynthOptions& options) {
         std::cerr << "kuupvo-synth: " << status.message() << "\n";
         return 1;
     }
-    log::info("synth", log::str("wrote ", views.views(), " views of ", views.board().description(), " to ",
-                                options.out_dir));
+    log::info("synth",
+              log::str("wrote ", views.views(), " views of ", views.board().description(), " to ", options.out_dir));
     return 0;
 }
 

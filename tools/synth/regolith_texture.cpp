@@ -19,7 +19,8 @@ void box_blur(std::vector<float>& data, int size, bool rows) {
             const int w = (b % size + size) % size;
             return rows ? data[static_cast<std::size_t>(a * size + w)] : data[static_cast<std::size_t>(w * size + a)];
         };
-        for (int b = 0; b < size; ++b) line[static_cast<std::size_t>(b)] = (at(b - 2) + at(b - 1) + at(b) + at(b + 1) + at(b + 2)) / 5.0f;
+        for (int b = 0; b < size; ++b)
+            line[static_cast<std::size_t>(b)] = (at(b - 2) + at(b - 1) + at(b) + at(b + 1) + at(b + 2)) / 5.0f;
         for (int b = 0; b < size; ++b) at(b) = line[static_cast<std::size_t>(b)];
     }
 }
@@ -57,14 +58,15 @@ RegolithTexture::RegolithTexture(std::uint64_t seed, double contrast) : contrast
         for (int u = 0; u < kTileSize; ++u)
             octave_pair_[static_cast<std::size_t>(v * kTileSize + u)] =
                 tile_[static_cast<std::size_t>(v * kTileSize + u)] +
-                kFinerAmplitude * finer[static_cast<std::size_t>(((2 * v) % kTileSize) * kTileSize + (2 * u) % kTileSize)];
+                kFinerAmplitude *
+                    finer[static_cast<std::size_t>(((2 * v) % kTileSize) * kTileSize + (2 * u) % kTileSize)];
     normalise(octave_pair_);
     const float pair_amplitude = std::sqrt(1.0f + kFinerAmplitude * kFinerAmplitude);
 
     auto layer = [&](double wavelength, float amplitude) {  // the tile's wavelength and amplitude
         const double angle = rng.uniform(0, 6.283185307179586);
-        return Layer{kTexelsPerWavelength / wavelength, std::cos(angle), std::sin(angle),
-                     rng.uniform(0, kTileSize), rng.uniform(0, kTileSize), wavelength, amplitude};
+        return Layer{kTexelsPerWavelength / wavelength, std::cos(angle), std::sin(angle), rng.uniform(0, kTileSize),
+                     rng.uniform(0, kTileSize),         wavelength,      amplitude};
     };
     // Each octave halves the wavelength; the amplitudes fall slowly, so fine detail stays visible up close.
     float amplitude = 0.2f * pair_amplitude;
@@ -83,7 +85,8 @@ float RegolithTexture::lookup(const std::vector<float>& tile, double u, double v
     u += kShift;
     v += kShift;
     const long lu = static_cast<long>(u), lv = static_cast<long>(v);
-    const float tu = static_cast<float>(u - static_cast<double>(lu)), tv = static_cast<float>(v - static_cast<double>(lv));
+    const float tu = static_cast<float>(u - static_cast<double>(lu)),
+                tv = static_cast<float>(v - static_cast<double>(lv));
     constexpr long mask = kTileSize - 1;
     const long iu = lu & mask, iv = lv & mask;
     const long iu1 = (iu + 1) & mask, iv1 = (iv + 1) & mask;
@@ -97,7 +100,9 @@ float RegolithTexture::lookup(const std::vector<float>& tile, double u, double v
 float RegolithTexture::albedo(double x, double y, double footprint_m) const {
     // A layer is fully present when its wavelength spans 8 footprints, and gone below 4.
     const double per_footprint = 1.0 / (4 * footprint_m);
-    auto weight = [&](const Layer& l) { return static_cast<float>(std::clamp(l.wavelength_m * per_footprint - 1.0, 0.0, 1.0)); };
+    auto weight = [&](const Layer& l) {
+        return static_cast<float>(std::clamp(l.wavelength_m * per_footprint - 1.0, 0.0, 1.0));
+    };
     auto sample = [&](const std::vector<float>& tile, const Layer& l) {
         const double u = (l.cos_a * x - l.sin_a * y) * l.inverse_texel + l.offset_u;
         const double v = (l.sin_a * x + l.cos_a * y) * l.inverse_texel + l.offset_v;
@@ -115,7 +120,8 @@ float RegolithTexture::albedo(double x, double y, double footprint_m) const {
         const float w = weight(l);
         if (w <= 0) break;
         const float n = sample(tile_, l);
-        pebble += w * (std::clamp((n - 2.0f) * 5.0f, 0.0f, 1.0f) * 0.5f - std::clamp((-n - 2.1f) * 5.0f, 0.0f, 1.0f) * 0.4f);
+        pebble +=
+            w * (std::clamp((n - 2.0f) * 5.0f, 0.0f, 1.0f) * 0.5f - std::clamp((-n - 2.1f) * 5.0f, 0.0f, 1.0f) * 0.4f);
     }
     const float a = 0.5f * (1.0f + static_cast<float>(contrast_) * (sum + pebble));
     return std::clamp(a, 0.02f, 1.0f);

@@ -30,8 +30,8 @@ private:
     static constexpr int kTileSize = 1 << kTileBits;
     std::vector<float> tile_;         ///< smoothed noise, features about kTexelsPerWavelength texels across
     std::vector<float> octave_pair_;  ///< two octaves in one: noise plus noise at twice the frequency
-    std::vector<Layer> octaves_;  ///< pairs of octaves, coarse to fine; wavelength_m is the finer one's
-    std::vector<Layer> pebbles_;  ///< coarse to fine
+    std::vector<Layer> octaves_;      ///< pairs of octaves, coarse to fine; wavelength_m is the finer one's
+    std::vector<Layer> pebbles_;      ///< coarse to fine
     double contrast_;
 };
 

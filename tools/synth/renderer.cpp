@@ -44,7 +44,8 @@ Renderer::Renderer(const vo::CameraModel& camera, const Terrain& terrain, const 
         for (int u = 0; u < width_; ++u) {
             if (v != 0 && v != height_ - 1 && u != 0 && u != width_ - 1) continue;
             const Eigen::Vector3f& b = bearings_[static_cast<std::size_t>(v) * width_ + u];
-            if (!std::isnan(b.x())) border_angle = std::max(border_angle, std::acos(std::clamp(double(b.z()), -1.0, 1.0)));
+            if (!std::isnan(b.x()))
+                border_angle = std::max(border_angle, std::acos(std::clamp(double(b.z()), -1.0, 1.0)));
         }
     }
     cos_visible_angle_ = std::cos(std::min(kPi, border_angle + 4.0 / ring_half_cells_));
@@ -123,11 +124,13 @@ void Renderer::draw_ring(int ring, const Pose& T_w_c) {
                 if (!a.valid || !b.valid || !c.valid) continue;
                 // Triangles wound counter-clockwise seen from above appear clockwise (negative area) in the image
                 // when they face the camera; the others are hidden behind ground that does.
-                const double area = (double(b.u) - a.u) * (double(c.v) - a.v) - (double(b.v) - a.v) * (double(c.u) - a.u);
+                const double area =
+                    (double(b.u) - a.u) * (double(c.v) - a.v) - (double(b.v) - a.v) * (double(c.u) - a.u);
                 if (area >= 0) continue;
                 const Eigen::Vector3d normal =
                     (world[t[1]] - world[t[0]]).cross(world[t[2]] - world[t[0]]).normalized();
-                planes_.push_back(Plane{normal, normal.dot(world[t[0]] - centre), (a.depth + b.depth + c.depth) / (3 * bias)});
+                planes_.push_back(
+                    Plane{normal, normal.dot(world[t[0]] - centre), (a.depth + b.depth + c.depth) / (3 * bias)});
                 rasterise(a, b, c, static_cast<std::int32_t>(planes_.size() - 1));
             }
         }
@@ -139,8 +142,10 @@ void Renderer::draw_ring(int ring, const Pose& T_w_c) {
 void Renderer::rasterise(const Vertex& a, const Vertex& b, const Vertex& c, std::int32_t plane_index) {
     const double min_u = std::min({a.u, b.u, c.u}), max_u = std::max({a.u, b.u, c.u});
     const double min_v = std::min({a.v, b.v, c.v}), max_v = std::max({a.v, b.v, c.v});
-    const int u0 = std::max(0, static_cast<int>(std::ceil(min_u))), u1 = std::min(width_ - 1, static_cast<int>(std::floor(max_u)));
-    const int v0 = std::max(0, static_cast<int>(std::ceil(min_v))), v1 = std::min(height_ - 1, static_cast<int>(std::floor(max_v)));
+    const int u0 = std::max(0, static_cast<int>(std::ceil(min_u))),
+              u1 = std::min(width_ - 1, static_cast<int>(std::floor(max_u)));
+    const int v0 = std::max(0, static_cast<int>(std::ceil(min_v))),
+              v1 = std::min(height_ - 1, static_cast<int>(std::floor(max_v)));
     if (u0 > u1 || v0 > v1) return;
     // Edge functions, each negative inside for this winding: e(p) = (q - p0) x (p1 - p0).
     auto edge = [](const Vertex& p, const Vertex& q, double u, double v) {

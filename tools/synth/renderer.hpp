@@ -30,9 +30,9 @@ public:
 
 private:
     struct Vertex {
-        float u, v;      ///< pixel position
-        float depth;     ///< distance from the camera [m], biased per ring so finer rings win overlaps
-        bool valid;      ///< projected inside the model's field of view
+        float u, v;   ///< pixel position
+        float depth;  ///< distance from the camera [m], biased per ring so finer rings win overlaps
+        bool valid;   ///< projected inside the model's field of view
     };
     struct Plane {
         Eigen::Vector3d normal;  ///< unit, world frame, pointing up out of the ground
@@ -51,11 +51,11 @@ private:
     Eigen::Vector3d to_sun_;
     double sun_gain_;
     int width_, height_;
-    double pixel_angle_;               ///< angle one pixel spans near the image centre [rad]
+    double pixel_angle_;                     ///< angle one pixel spans near the image centre [rad]
     std::vector<Eigen::Vector3f> bearings_;  ///< unit ray of each pixel in the camera frame; NaN outside the lens
-    double finest_spacing_;            ///< vertex spacing of the innermost ring [m]
-    int ring_half_cells_;              ///< cells from a ring's centre to its outer edge
-    double cos_visible_angle_;         ///< vertices farther off axis than this angle are not projected
+    double finest_spacing_;                  ///< vertex spacing of the innermost ring [m]
+    int ring_half_cells_;                    ///< cells from a ring's centre to its outer edge
+    double cos_visible_angle_;               ///< vertices farther off axis than this angle are not projected
     int rings_;
 
     // Per-frame scratch, kept to avoid allocating per frame.

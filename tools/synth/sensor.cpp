@@ -37,10 +37,12 @@ cv::Mat SensorEncoder::encode(const cv::Mat& radiance, int frame, double t) cons
             const float x = std::clamp(in[u] * static_cast<float>(gain), 0.0f, 1.0f) * steps;
             const int i = static_cast<int>(x);
             const float f = x - static_cast<float>(i);
-            float value = encoding_[static_cast<std::size_t>(i)] * (1 - f) + encoding_[static_cast<std::size_t>(i) + 1] * f;
+            float value =
+                encoding_[static_cast<std::size_t>(i)] * (1 - f) + encoding_[static_cast<std::size_t>(i) + 1] * f;
             if (noise_scale > 0) {
                 const std::uint64_t r = noise.next();
-                const float sum = static_cast<float>((r & 0xffff) + ((r >> 16) & 0xffff) + ((r >> 32) & 0xffff) + (r >> 48));
+                const float sum =
+                    static_cast<float>((r & 0xffff) + ((r >> 16) & 0xffff) + ((r >> 32) & 0xffff) + (r >> 48));
                 value += noise_scale * (sum * (1.0f / 65536.0f) - 2.0f);
             }
             out[u] = static_cast<std::uint8_t>(std::clamp(value, 0.0f, 255.0f) + 0.5f);

@@ -31,7 +31,8 @@ CameraCalibration calibration_of(const CameraParams& camera) {
     c.height = camera.height;
     const double half_fov = 0.5 * camera.fov_deg * kPi / 180.0;
     const double half_width = 0.5 * camera.width;
-    c.fx = c.fy = camera.model == CameraModelType::kannala_brandt ? half_width / half_fov : half_width / std::tan(half_fov);
+    c.fx = c.fy =
+        camera.model == CameraModelType::kannala_brandt ? half_width / half_fov : half_width / std::tan(half_fov);
     c.cx = 0.5 * (camera.width - 1);
     c.cy = 0.5 * (camera.height - 1);
     c.distortion = camera.distortion;
@@ -128,7 +129,8 @@ std::vector<double> Sequence::wheel_odometry() const {
         const double t = time(k);
         for (const SlipEpisode& e : slip_episodes_)
             if (t > e.start_s && t <= e.end_s) increment /= 1.0 - e.ratio;
-        measured += increment * (1.0 + params_.wheel_odometry.scale_bias + params_.wheel_odometry.slip_sigma * rng.normal());
+        measured +=
+            increment * (1.0 + params_.wheel_odometry.scale_bias + params_.wheel_odometry.slip_sigma * rng.normal());
         distance[static_cast<std::size_t>(k)] = measured;
     }
     return distance;
@@ -176,9 +178,10 @@ Status write_sequence(Sequence& sequence, const std::string& folder, const Progr
     if (auto ok = write_camera_and_params(root, sequence.camera().calibration(), sequence.params()); !ok) return ok;
 
     kuupvo::Trajectory ground_truth;  // T_w_c at each frame
-    std::string wheel = "# timestamp [s], distance [m]: the rover centre's path length from the wheel encoders "
-                        "(mean of left and right, so in-place turns add nothing), with slip noise, scale bias and the slip episodes "
-                        "of slip_episodes.txt\n";
+    std::string wheel =
+        "# timestamp [s], distance [m]: the rover centre's path length from the wheel encoders "
+        "(mean of left and right, so in-place turns add nothing), with slip noise, scale bias and the slip episodes "
+        "of slip_episodes.txt\n";
     const std::vector<double> encoder = sequence.wheel_odometry();
     for (int k = 0; k < sequence.frames(); ++k) {
         const Timestamp stamp = Timestamp::from_seconds(sequence.time(k));
@@ -190,14 +193,15 @@ Status write_sequence(Sequence& sequence, const std::string& folder, const Progr
         return ok;
     if (auto ok = write_tum((root / "groundtruth.txt").string(), ground_truth); !ok) return ok;
     if (auto ok = write_text_file((root / "wheel_odometry.txt").string(), wheel); !ok) return ok;
-    std::string slips = "# start [s], end [s], slip ratio: the true wheel-slip episodes, in which the rover moved "
-                        "(1 - ratio) times as far as the wheels report\n";
+    std::string slips =
+        "# start [s], end [s], slip ratio: the true wheel-slip episodes, in which the rover moved "
+        "(1 - ratio) times as far as the wheels report\n";
     for (const Sequence::SlipEpisode& e : sequence.slip_episodes())
         slips += format("%.3f", e.start_s) + " " + format("%.3f", e.end_s) + " " + format("%.3f", e.ratio) + "\n";
     if (auto ok = write_text_file((root / "slip_episodes.txt").string(), slips); !ok) return ok;
     if (auto ok = write_text_file((root / "wheel_odometry.txt").string(), wheel); !ok) return ok;
-    return write_images(root / "image_0", sequence.frames(), [&sequence](int k) { return sequence.render(k); },
-                        progress);
+    return write_images(
+        root / "image_0", sequence.frames(), [&sequence](int k) { return sequence.render(k); }, progress);
 }
 
 }  // namespace kuupvo::synth

@@ -21,12 +21,12 @@
 #include "common/camera_calibration.hpp"
 #include "common/pose.hpp"
 #include "common/result.hpp"
+#include "tools/synth/drive.hpp"
 #include "tools/synth/regolith_texture.hpp"
 #include "tools/synth/renderer.hpp"
 #include "tools/synth/sensor.hpp"
 #include "tools/synth/synth_params.hpp"
 #include "tools/synth/terrain.hpp"
-#include "tools/synth/drive.hpp"
 #include "vo/camera/camera_model.hpp"
 
 namespace kuupvo::synth {

@@ -12,7 +12,7 @@ namespace {
 
 struct Shorthand {
     std::string_view flag;
-    std::string_view key;   ///< dotted path in the parameters
+    std::string_view key;  ///< dotted path in the parameters
     std::string_view help;
 };
 
@@ -72,9 +72,9 @@ std::string usage() {
         "       kuupvo-synth [options] --bench\n"
         "\n"
         "  --out DIR          write image_0/%06d.png, times.txt, poses.txt, groundtruth.txt, camera.json,\n"
-        "                     wheel_odometry.txt, slip_episodes.txt and params.json into DIR; with --scene board, one view\n"
-        "                     of the board per frame: image_0/%06d.png, camera.json, board_poses.txt and\n"
-        "                     params.json (set the board with --set board.pattern.columns=12 and so on)\n"
+        "                     wheel_odometry.txt, slip_episodes.txt and params.json into DIR; with --scene board,\n"
+        "                     one view of the board per frame: image_0/%06d.png, camera.json, board_poses.txt\n"
+        "                     and params.json (set the board with --set board.pattern.columns=12 and so on)\n"
         "  --params FILE      start from a params.json (e.g. one written before; options below override it)\n"
         "  --set KEY=VALUE    set any parameter by its path, e.g. --set camera.pitch_down_deg=12\n";
     for (const Shorthand& s : kShorthands) {

@@ -11,16 +11,16 @@
 namespace kuupvo::synth {
 
 struct TerrainParams {
-    double size_m = 102.4;                 ///< side of the square terrain [m], [10, 2000]
-    double cell_m = 0.05;                  ///< heightfield grid spacing [m], [0.01, 1]
-    double undulation_amplitude_m = 0.6;   ///< height of the gentle large-scale relief [m], [0, 20]
-    double undulation_wavelength_m = 25;   ///< longest wavelength of that relief [m], [1, 1000]
-    double craters_per_100m2 = 3.0;        ///< craters of radius >= crater_min_radius_m per 100 m^2, [0, 1000]
-    double crater_min_radius_m = 0.25;     ///< smallest crater radius [m], [0.05, 100]
-    double crater_max_radius_m = 15;       ///< largest crater radius [m], [0.05, 500]
-    double boulders_per_100m2 = 20.0;      ///< boulders per 100 m^2, [0, 10000]
-    double boulder_max_radius_m = 0.4;     ///< largest boulder radius [m] (smallest is a fifth of it), [0.02, 5]
-    double texture_contrast = 1.0;         ///< scale of the regolith albedo texture, [0, 3]
+    double size_m = 102.4;                ///< side of the square terrain [m], [10, 2000]
+    double cell_m = 0.05;                 ///< heightfield grid spacing [m], [0.01, 1]
+    double undulation_amplitude_m = 0.6;  ///< height of the gentle large-scale relief [m], [0, 20]
+    double undulation_wavelength_m = 25;  ///< longest wavelength of that relief [m], [1, 1000]
+    double craters_per_100m2 = 3.0;       ///< craters of radius >= crater_min_radius_m per 100 m^2, [0, 1000]
+    double crater_min_radius_m = 0.25;    ///< smallest crater radius [m], [0.05, 100]
+    double crater_max_radius_m = 15;      ///< largest crater radius [m], [0.05, 500]
+    double boulders_per_100m2 = 20.0;     ///< boulders per 100 m^2, [0, 10000]
+    double boulder_max_radius_m = 0.4;    ///< largest boulder radius [m] (smallest is a fifth of it), [0.02, 5]
+    double texture_contrast = 1.0;        ///< scale of the regolith albedo texture, [0, 3]
 };
 
 template <class V>
@@ -64,13 +64,13 @@ void describe(V& v, LightingParams& c) {
 
 struct CameraParams {
     CameraModelType model = CameraModelType::kannala_brandt;  ///< lens model, as the camera block names it
-    int width = 1280;                 ///< image width [px]
-    int height = 720;                 ///< image height [px]
-    double fov_deg = 160;             ///< horizontal field of view [deg], (0, 180]; pinhole below 160
-    std::vector<double> distortion;   ///< lens coefficients as the camera block takes them; empty: ideal lens
-    double mount_height_m = 0.4;      ///< camera height above the ground under the rover [m], [0.05, 5]
-    double mount_forward_m = 0.25;    ///< camera ahead of the rover's turning centre [m], [-5, 5]
-    double pitch_down_deg = 15;       ///< optical axis below the rover's forward axis [deg], [-45, 89]
+    int width = 1280;                                         ///< image width [px]
+    int height = 720;                                         ///< image height [px]
+    double fov_deg = 160;            ///< horizontal field of view [deg], (0, 180]; pinhole below 160
+    std::vector<double> distortion;  ///< lens coefficients as the camera block takes them; empty: ideal lens
+    double mount_height_m = 0.4;     ///< camera height above the ground under the rover [m], [0.05, 5]
+    double mount_forward_m = 0.25;   ///< camera ahead of the rover's turning centre [m], [-5, 5]
+    double pitch_down_deg = 15;      ///< optical axis below the rover's forward axis [deg], [-45, 89]
 };
 
 template <class V>
@@ -99,12 +99,12 @@ inline constexpr std::array<config::Name<TrajectoryType>, 5> kTrajectoryTypeName
 
 struct TrajectoryParams {
     TrajectoryType type = TrajectoryType::square;
-    double speed_mps = 0.2;           ///< driving speed [m/s], [0.01, 2]
-    double turn_rate_deg_s = 20;      ///< in-place turn rate [deg/s], [1, 180]
-    double side_m = 2.0;              ///< square: side length [m], [0.1, 100]
-    double radius_m = 1.5;            ///< figure8: radius of each loop [m], [0.2, 100]
-    double wheelbase_m = 0.5;         ///< distance between front and rear wheels [m] (sets the tilt), [0.05, 5]
-    double track_m = 0.45;            ///< distance between left and right wheels [m], [0.05, 5]
+    double speed_mps = 0.2;       ///< driving speed [m/s], [0.01, 2]
+    double turn_rate_deg_s = 20;  ///< in-place turn rate [deg/s], [1, 180]
+    double side_m = 2.0;          ///< square: side length [m], [0.1, 100]
+    double radius_m = 1.5;        ///< figure8: radius of each loop [m], [0.2, 100]
+    double wheelbase_m = 0.5;     ///< distance between front and rear wheels [m] (sets the tilt), [0.05, 5]
+    double track_m = 0.45;        ///< distance between left and right wheels [m], [0.05, 5]
 };
 
 template <class V>
@@ -140,8 +140,8 @@ void describe(V& v, SensorParams& c) {
 }
 
 struct WheelOdometryParams {
-    double slip_sigma = 0.03;   ///< relative noise of each frame's distance increment, [0, 1]
-    double scale_bias = 0.02;   ///< systematic relative error of the encoders (wheel radius), [-0.5, 0.5]
+    double slip_sigma = 0.03;         ///< relative noise of each frame's distance increment, [0, 1]
+    double scale_bias = 0.02;         ///< systematic relative error of the encoders (wheel radius), [-0.5, 0.5]
     double slip_episode_share = 0.1;  ///< share of the drive's time spent in slip episodes, [0, 0.5]
     double slip_episode_s = 2.0;      ///< length of one slip episode [s], [0.1, 1000]
     double slip_episode_ratio = 0.5;  ///< in an episode the rover moves this much less than its wheels turn:
@@ -166,13 +166,13 @@ inline constexpr std::array<config::Name<SceneType>, 2> kSceneTypeNames{{
 
 /// Views of a calibration board held at random poses in front of the camera (scene "board"), one per frame.
 struct BoardSceneParams {
-    vo::BoardSpec pattern;        ///< the board, as kuupvo-calibrate's flags describe it
-    double min_span_deg = 25;     ///< smallest angle the board's width subtends at the camera [deg], [1, 170]
-    double max_span_deg = 60;     ///< largest such angle [deg], [1, 170]
-    double max_tilt_deg = 50;     ///< largest angle between the board's normal and the line of sight [deg], [0, 80]
-    double max_roll_deg = 30;     ///< largest turn of the board about its normal [deg], [0, 180]
-    bool partial_views = false;   ///< ChArUco: views may show only part of the board (at least half its corners)
-    double background = 0.4;      ///< radiance of the plain wall behind the board, [0, 1]
+    vo::BoardSpec pattern;       ///< the board, as kuupvo-calibrate's flags describe it
+    double min_span_deg = 25;    ///< smallest angle the board's width subtends at the camera [deg], [1, 170]
+    double max_span_deg = 60;    ///< largest such angle [deg], [1, 170]
+    double max_tilt_deg = 50;    ///< largest angle between the board's normal and the line of sight [deg], [0, 80]
+    double max_roll_deg = 30;    ///< largest turn of the board about its normal [deg], [0, 180]
+    bool partial_views = false;  ///< ChArUco: views may show only part of the board (at least half its corners)
+    double background = 0.4;     ///< radiance of the plain wall behind the board, [0, 1]
 };
 
 template <class V>
@@ -191,9 +191,9 @@ void describe(V& v, BoardSceneParams& c) {
 
 struct SynthParams {
     SceneType scene = SceneType::terrain;  ///< terrain: a drive over regolith; board: views of a calibration board
-    int frames = 400;          ///< number of frames, [1, 1000000]
-    double fps = 20;           ///< frame rate [Hz], [0.1, 1000]
-    int seed = 1;              ///< seed of every random choice (terrain, random drive, noise), [0, 2^31-1]
+    int frames = 400;                      ///< number of frames, [1, 1000000]
+    double fps = 20;                       ///< frame rate [Hz], [0.1, 1000]
+    int seed = 1;                          ///< seed of every random choice (terrain, random drive, noise), [0, 2^31-1]
     TerrainParams terrain;
     LightingParams lighting;
     CameraParams camera;

@@ -27,7 +27,8 @@ public:
     }
     double operator()(double x, double y) const {
         const double gx = (x + half_extent_) / wavelength_, gy = (y + half_extent_) / wavelength_;
-        const long ix = std::clamp(static_cast<long>(gx), 0L, side_ - 2), iy = std::clamp(static_cast<long>(gy), 0L, side_ - 2);
+        const long ix = std::clamp(static_cast<long>(gx), 0L, side_ - 2),
+                   iy = std::clamp(static_cast<long>(gy), 0L, side_ - 2);
         const double tx = quintic(std::clamp(gx - ix, 0.0, 1.0)), ty = quintic(std::clamp(gy - iy, 0.0, 1.0));
         const double* row0 = &lattice_[static_cast<std::size_t>(iy * side_ + ix)];
         const double* row1 = row0 + side_;
@@ -71,7 +72,8 @@ Result<Terrain> Terrain::generate(const TerrainParams& params, const LightingPar
         for (long iy = 0; iy < n; ++iy) {
             for (long ix = 0; ix < n; ++ix) {
                 double sum = 0;
-                for (std::size_t o = 0; o < octaves.size(); ++o) sum += amplitudes[o] * octaves[o](world(ix), world(iy));
+                for (std::size_t o = 0; o < octaves.size(); ++o)
+                    sum += amplitudes[o] * octaves[o](world(ix), world(iy));
                 h[static_cast<std::size_t>(iy * n + ix)] = sum;
             }
         }
@@ -181,9 +183,7 @@ void Terrain::compute_gradients() {
     slope_x_.assign(heights_.size(), 0);
     slope_y_.assign(heights_.size(), 0);
     const float scale = kSlopeScale / static_cast<float>(2 * cell_);
-    auto quantise = [](float v) {
-        return static_cast<std::int16_t>(std::lround(std::clamp(v, -32767.0f, 32767.0f)));
-    };
+    auto quantise = [](float v) { return static_cast<std::int16_t>(std::lround(std::clamp(v, -32767.0f, 32767.0f))); };
     for (long iy = 0; iy < size_; ++iy) {
         for (long ix = 0; ix < size_; ++ix) {
             const std::size_t k = static_cast<std::size_t>(iy * size_ + ix);
@@ -214,9 +214,11 @@ float Terrain::sun_visibility(double x, double y) const {
     const double gx = std::clamp(x / cell_ + static_cast<double>(half_), 0.0, static_cast<double>(size_ - 1));
     const double gy = std::clamp(y / cell_ + static_cast<double>(half_), 0.0, static_cast<double>(size_ - 1));
     const long ix = std::min(static_cast<long>(gx), size_ - 2), iy = std::min(static_cast<long>(gy), size_ - 2);
-    const float fx = static_cast<float>(gx - static_cast<double>(ix)), fy = static_cast<float>(gy - static_cast<double>(iy));
+    const float fx = static_cast<float>(gx - static_cast<double>(ix)),
+                fy = static_cast<float>(gy - static_cast<double>(iy));
     const std::size_t k = static_cast<std::size_t>(iy * size_ + ix), s = static_cast<std::size_t>(size_);
-    const float v = (sun_[k] * (1 - fx) + sun_[k + 1] * fx) * (1 - fy) + (sun_[k + s] * (1 - fx) + sun_[k + s + 1] * fx) * fy;
+    const float v =
+        (sun_[k] * (1 - fx) + sun_[k + 1] * fx) * (1 - fy) + (sun_[k + s] * (1 - fx) + sun_[k + s + 1] * fx) * fy;
     return v * (1.0f / 255.0f);
 }
 
@@ -287,7 +289,8 @@ void Terrain::build_pyramid() {
                 float sum = 0;
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dx = -1; dx <= 1; ++dx)
-                        sum += at(2 * ix + dx, 2 * iy + dy) * static_cast<float>((2 - std::abs(dx)) * (2 - std::abs(dy)));
+                        sum +=
+                            at(2 * ix + dx, 2 * iy + dy) * static_cast<float>((2 - std::abs(dx)) * (2 - std::abs(dy)));
                 coarse[static_cast<std::size_t>(iy * n + ix)] = sum / 16.0f;
             }
         }

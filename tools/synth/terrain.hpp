@@ -49,8 +49,8 @@ private:
     void build_pyramid();
 
     double cell_ = 0.05;
-    long half_ = 0;   ///< grid points from the centre to an edge; a multiple of 2^(kPyramidLevels-1)
-    long size_ = 0;   ///< grid points per side, 2 half + 1
+    long half_ = 0;  ///< grid points from the centre to an edge; a multiple of 2^(kPyramidLevels-1)
+    long size_ = 0;  ///< grid points per side, 2 half + 1
     std::vector<float> heights_;
     std::vector<std::int16_t> slope_x_, slope_y_;  ///< dh/dx, dh/dy scaled by kSlopeScale
     std::vector<std::uint8_t> sun_;                ///< sun visibility scaled to 0..255

@@ -74,13 +74,14 @@ void refine_charuco_corners(const cv::Mat& grey, std::vector<cv::Point2f>& corne
     for (cv::Point2f& corner : corners) {
         double nearest_marker = 1e9;
         for (const auto& marker : marker_corners)
-            for (const cv::Point2f& m : marker) nearest_marker = std::min(nearest_marker, static_cast<double>(cv::norm(m - corner)));
+            for (const cv::Point2f& m : marker)
+                nearest_marker = std::min(nearest_marker, static_cast<double>(cv::norm(m - corner)));
         // A square window of half-size w reaches w * sqrt(2) from its centre: keep that short of the nearest marker.
         const int half_window = static_cast<int>(0.65 * nearest_marker);
         if (half_window < 2) continue;
         std::vector<cv::Point2f> refined{corner};
-        cv::cornerSubPix(grey, refined, cv::Size(std::min(half_window, 11), std::min(half_window, 11)), cv::Size(-1, -1),
-                         criteria);
+        cv::cornerSubPix(grey, refined, cv::Size(std::min(half_window, 11), std::min(half_window, 11)),
+                         cv::Size(-1, -1), criteria);
         if (cv::norm(refined[0] - corner) < 0.5 * half_window) corner = refined[0];
     }
 }
@@ -146,7 +147,8 @@ std::optional<BoardCorners> CalibrationBoard::detect_chessboard(const cv::Mat& g
     const auto square = static_cast<float>(spec_.square_m);
     for (int j = 0; j < spec_.inner_rows(); ++j)
         for (int i = 0; i < spec_.inner_columns(); ++i)
-            found.board_points.emplace_back(static_cast<float>(i + 1) * square, static_cast<float>(j + 1) * square, 0.0f);
+            found.board_points.emplace_back(static_cast<float>(i + 1) * square, static_cast<float>(j + 1) * square,
+                                            0.0f);
     return found;
 }
 

@@ -28,18 +28,33 @@ inline constexpr std::array<config::Name<BoardPattern>, 2> kBoardPatternNames{{
 /// OpenCV's predefined ArUco dictionaries: the values are OpenCV's own (cv::aruco::DICT_*), the same in every
 /// version. Markers of NxN bits; the number is how many markers the dictionary holds.
 enum class ArucoDictionary {
-    d4x4_50 = 0, d4x4_100, d4x4_250, d4x4_1000,
-    d5x5_50, d5x5_100, d5x5_250, d5x5_1000,
-    d6x6_50, d6x6_100, d6x6_250, d6x6_1000,
+    d4x4_50 = 0,
+    d4x4_100,
+    d4x4_250,
+    d4x4_1000,
+    d5x5_50,
+    d5x5_100,
+    d5x5_250,
+    d5x5_1000,
+    d6x6_50,
+    d6x6_100,
+    d6x6_250,
+    d6x6_1000,
 };
 
 inline constexpr std::array<config::Name<ArucoDictionary>, 12> kArucoDictionaryNames{{
-    {"4x4_50", ArucoDictionary::d4x4_50}, {"4x4_100", ArucoDictionary::d4x4_100},
-    {"4x4_250", ArucoDictionary::d4x4_250}, {"4x4_1000", ArucoDictionary::d4x4_1000},
-    {"5x5_50", ArucoDictionary::d5x5_50}, {"5x5_100", ArucoDictionary::d5x5_100},
-    {"5x5_250", ArucoDictionary::d5x5_250}, {"5x5_1000", ArucoDictionary::d5x5_1000},
-    {"6x6_50", ArucoDictionary::d6x6_50}, {"6x6_100", ArucoDictionary::d6x6_100},
-    {"6x6_250", ArucoDictionary::d6x6_250}, {"6x6_1000", ArucoDictionary::d6x6_1000},
+    {"4x4_50", ArucoDictionary::d4x4_50},
+    {"4x4_100", ArucoDictionary::d4x4_100},
+    {"4x4_250", ArucoDictionary::d4x4_250},
+    {"4x4_1000", ArucoDictionary::d4x4_1000},
+    {"5x5_50", ArucoDictionary::d5x5_50},
+    {"5x5_100", ArucoDictionary::d5x5_100},
+    {"5x5_250", ArucoDictionary::d5x5_250},
+    {"5x5_1000", ArucoDictionary::d5x5_1000},
+    {"6x6_50", ArucoDictionary::d6x6_50},
+    {"6x6_100", ArucoDictionary::d6x6_100},
+    {"6x6_250", ArucoDictionary::d6x6_250},
+    {"6x6_1000", ArucoDictionary::d6x6_1000},
 }};
 
 /// Markers a dictionary holds.
@@ -47,10 +62,10 @@ int dictionary_size(ArucoDictionary dictionary);
 
 struct BoardSpec {
     BoardPattern type = BoardPattern::chessboard;
-    int columns = 12;        ///< squares across [3, 64]; a 12x9 board has 11x8 inner corners
-    int rows = 9;            ///< squares down [3, 64]
-    double square_m = 0.03;  ///< side of one square as printed [m], (0, 10]
-    double marker_m = 0.022; ///< ChArUco: side of a marker as printed [m], less than square_m
+    int columns = 12;         ///< squares across [3, 64]; a 12x9 board has 11x8 inner corners
+    int rows = 9;             ///< squares down [3, 64]
+    double square_m = 0.03;   ///< side of one square as printed [m], (0, 10]
+    double marker_m = 0.022;  ///< ChArUco: side of a marker as printed [m], less than square_m
     ArucoDictionary dictionary = ArucoDictionary::d5x5_100;  ///< ChArUco: the markers' dictionary
 
     int inner_columns() const { return columns - 1; }

@@ -27,8 +27,8 @@ constexpr double kFisheyeAngleCap = kPi;
 Status check_intrinsics(const CameraCalibration& c) {
     const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
     if (!positive(c.fx) || !positive(c.fy))
-        return make_error(log::str("camera calibration: focal lengths must be positive, got fx = ", c.fx,
-                                   ", fy = ", c.fy, " [px]"));
+        return make_error(
+            log::str("camera calibration: focal lengths must be positive, got fx = ", c.fx, ", fy = ", c.fy, " [px]"));
     if (!std::isfinite(c.cx) || !std::isfinite(c.cy))
         return make_error(log::str("camera calibration: principal point is not finite: cx = ", c.cx, ", cy = ", c.cy));
     if (c.width <= 0 || c.height <= 0)
@@ -263,8 +263,8 @@ Result<CameraModel> CameraModel::create(const CameraCalibration& calibration) {
     CameraModel model(calibration, std::move(*lens));
     // Where the distortion folds back inside the image, the calibration cannot describe the image.
     const double u_mid = 0.5 * (calibration.width - 1), v_mid = 0.5 * (calibration.height - 1);
-    const std::array<Eigen::Vector2d, 4> edge_middles{{
-        {0, v_mid}, {calibration.width - 1.0, v_mid}, {u_mid, 0}, {u_mid, calibration.height - 1.0}}};
+    const std::array<Eigen::Vector2d, 4> edge_middles{
+        {{0, v_mid}, {calibration.width - 1.0, v_mid}, {u_mid, 0}, {u_mid, calibration.height - 1.0}}};
     for (const auto& uv : edge_middles) {
         if (!model.unproject(uv))
             return make_error(log::str("camera calibration: the image edge pixel (", uv.x(), ", ", uv.y(),

@@ -26,7 +26,10 @@ class DescribingFrontEnd : public FeatureFrontEnd {
 public:
     DescribingFrontEnd(std::string name, cv::Ptr<cv::Feature2D> feature2d, DescribeWhen when, const GridConfig& grid,
                        int max_features)
-        : name_(std::move(name)), feature2d_(std::move(feature2d)), when_(when), grid_(grid),
+        : name_(std::move(name)),
+          feature2d_(std::move(feature2d)),
+          when_(when),
+          grid_(grid),
           max_features_(max_features) {}
 
     std::string_view name() const override { return name_; }

@@ -26,8 +26,8 @@ struct Features {
 };
 
 struct TrackedPoints {
-    std::vector<cv::Point2f> points;   ///< position in the current image [px], one per input point
-    std::vector<std::uint8_t> found;   ///< 1 where the point was followed reliably, 0 where it was lost
+    std::vector<cv::Point2f> points;  ///< position in the current image [px], one per input point
+    std::vector<std::uint8_t> found;  ///< 1 where the point was followed reliably, 0 where it was lost
 };
 
 /// A pixel with both coordinates finite: a guess or prediction that exists (NaN marks none).

@@ -14,8 +14,7 @@ void bucket_indices(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_s
                     int max_total, std::vector<int>& kept);
 
 /// bucket_indices applied in place.
-void bucket_keypoints(std::vector<cv::KeyPoint>& keypoints, cv::Size image_size, const GridConfig& grid,
-                      int max_total);
+void bucket_keypoints(std::vector<cv::KeyPoint>& keypoints, cv::Size image_size, const GridConfig& grid, int max_total);
 
 /// The grid cell of `pixel` in an image of `image_size`, row by row: 0..cols * rows - 1.
 int grid_cell(const cv::Point2f& pixel, cv::Size image_size, const GridConfig& grid);

@@ -91,9 +91,8 @@ public:
             for (const std::size_t i : selected_) selected_guesses_.push_back(guesses[i]);
             follow(selected_points_, &selected_guesses_, current.size(), followed_);
             scatter(out);
-            select(points, [&](std::size_t i) {
-                return out.found[i] == 0 && !(has_guess(i) && !inside.contains(guesses[i]));
-            });
+            select(points,
+                   [&](std::size_t i) { return out.found[i] == 0 && !(has_guess(i) && !inside.contains(guesses[i])); });
             follow(selected_points_, nullptr, current.size(), followed_);
             scatter(out);
         } catch (const cv::Exception& e) {
@@ -136,10 +135,9 @@ private:
         const int levels = guesses != nullptr ? std::min(config_.guided_pyramid_levels, config_.pyramid_levels)
                                               : config_.pyramid_levels;
         // No error output: OpenCV would spend another pass over each window on it, and nothing reads it.
-        cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_,
-                                 cv::noArray(), guesses != nullptr ? guided_window : window, levels, stop,
-                                 guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0,
-                                 config_.min_eigen_threshold);
+        cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, points, out.points, forward_found_, cv::noArray(),
+                                 guesses != nullptr ? guided_window : window, levels, stop,
+                                 guesses != nullptr ? cv::OPTFLOW_USE_INITIAL_FLOW : 0, config_.min_eigen_threshold);
         const bool checked = config_.forward_backward_px > 0;
         if (checked) {
             // From where the guess's error, reversed, puts it: as far from the start as the forward search began

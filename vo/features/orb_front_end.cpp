@@ -73,8 +73,8 @@ public:
         const std::vector<int> half_widths = disc_half_widths(radius_);
         const int width = 2 * radius_ + 1;
         const int chunks = (width + kLanes - 1) / kLanes;
-        for (int k = 0; k < chunks; ++k) chunk_start_.push_back(k + 1 < chunks ? -radius_ + kLanes * k
-                                                                             : radius_ + 1 - kLanes);
+        for (int k = 0; k < chunks; ++k)
+            chunk_start_.push_back(k + 1 < chunks ? -radius_ + kLanes * k : radius_ + 1 - kLanes);
         for (const int start : chunk_start_)
             for (int i = 0; i < kLanes; ++i) columns_.push_back(static_cast<std::int16_t>(start + i));
         masks_.assign(static_cast<std::size_t>((radius_ + 1) * chunks * kLanes), 0);
@@ -140,14 +140,14 @@ private:
     }
 
     int radius_;
-    std::vector<int> chunk_start_;      // the column of each chunk's first lane
+    std::vector<int> chunk_start_;       // the column of each chunk's first lane
     std::vector<std::int16_t> columns_;  // the column of every lane, chunk after chunk
     std::vector<std::int16_t> masks_;    // -1 for a lane inside the disc, per row distance and chunk
 };
 
 /// Keeps the `count` strongest keypoints of [first, last) at its front; returns the new end.
 std::vector<cv::KeyPoint>::iterator keep_strongest(std::vector<cv::KeyPoint>::iterator first,
-                                                    std::vector<cv::KeyPoint>::iterator last, int count) {
+                                                   std::vector<cv::KeyPoint>::iterator last, int count) {
     if (last - first <= count) return last;
     const auto end = first + count;
     std::nth_element(first, end, last,
@@ -158,8 +158,11 @@ std::vector<cv::KeyPoint>::iterator keep_strongest(std::vector<cv::KeyPoint>::it
 class OrbFrontEnd final : public FeatureFrontEnd {
 public:
     OrbFrontEnd(const FeaturesConfig& config, cv::Ptr<cv::ORB> describer)
-        : config_(config.orb), grid_(config.grid), max_features_(config.max_features),
-          describer_(std::move(describer)), disc_(config.orb.edge_threshold) {}
+        : config_(config.orb),
+          grid_(config.grid),
+          max_features_(config.max_features),
+          describer_(std::move(describer)),
+          disc_(config.orb.edge_threshold) {}
 
     std::string_view name() const override { return "orb"; }
     void set_max_features(int max_features) override { max_features_ = max_features; }
@@ -198,8 +201,8 @@ private:
         auto first = out.keypoints.begin();
         while (first != out.keypoints.end()) {
             const int level = first->octave;
-            const auto last = std::find_if(first, out.keypoints.end(),
-                                           [level](const cv::KeyPoint& k) { return k.octave != level; });
+            const auto last =
+                std::find_if(first, out.keypoints.end(), [level](const cv::KeyPoint& k) { return k.octave != level; });
             const float to_level = 1.f / level_scale(level);
             level_keypoints_.assign(first, last);
             for (cv::KeyPoint& k : level_keypoints_) {
@@ -248,8 +251,7 @@ private:
                                     cvRound(static_cast<float>(image.rows) / scale));
                 resize_.resize(levels_[static_cast<std::size_t>(l - 1)], level, size);
             }
-            const int wanted = l == levels - 1 ? std::max(0, budget - assigned)
-                                               : cvRound(share);
+            const int wanted = l == levels - 1 ? std::max(0, budget - assigned) : cvRound(share);
             assigned += wanted;
             share *= factor;
             const int border = config_.edge_threshold;

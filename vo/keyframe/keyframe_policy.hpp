@@ -72,11 +72,11 @@ void describe(V& v, KeyframeConfig& c) {
                         "this becomes a keyframe (reported as the `match_ratio` rule), so that new points are "
                         "triangulated before the map runs out under fast motion; 0 disables it"));
     v.field("below_peak_share", c.below_peak_share, config::Range<double>{0.0, 1.0},
-            config::Doc("`feature_tracks`: a frame with a measured translation whose pose's inliers fell below this "
-                        "share of the most any frame had since the last keyframe becomes a keyframe (reported as the `match_ratio` rule); "
-                        "0 disables it. The median pixel distance misses the moment on a slow forward drive: the "
-                        "tracks that moved far leave the image, and the median over the ones left stays low while "
-                        "the map thins out")
+            config::Doc("`feature_tracks`: a frame with a measured translation whose pose's inliers fell below "
+                        "this share of the most any frame had since the last keyframe becomes a keyframe (reported "
+                        "as the `match_ratio` rule); 0 disables it. The median pixel distance misses the moment on "
+                        "a slow forward drive: the tracks that moved far leave the image, and the median over the "
+                        "ones left stays low while the map thins out")
                 .tuned_on("kuupvo-synth fisheye square"));
 }
 
@@ -97,18 +97,18 @@ std::string_view rule_name(KeyframeRule rule);
 
 /// What the pipeline measured for this frame against the current keyframe.
 struct KeyframeEvidence {
-    int matches = 0;                    ///< matches to the keyframe
-    int inlier_matches = 0;             ///< of those, inliers of the motion estimate
-    double median_distance_px = 0;      ///< median pixel distance between matched keypoints
-    bool motion_valid = false;          ///< a motion estimate exists for this frame (the fields below are set)
-    double rotation_deg = 0;            ///< rotation angle of the last motion estimate [deg]
-    double translation = 0;             ///< translation length of this frame's motion from the last frame [map units]
-    bool translated = false;            ///< the pose has a measured translation (not rotation-only)
+    int matches = 0;                ///< matches to the keyframe
+    int inlier_matches = 0;         ///< of those, inliers of the motion estimate
+    double median_distance_px = 0;  ///< median pixel distance between matched keypoints
+    bool motion_valid = false;      ///< a motion estimate exists for this frame (the fields below are set)
+    double rotation_deg = 0;        ///< rotation angle of the last motion estimate [deg]
+    double translation = 0;         ///< translation length of this frame's motion from the last frame [map units]
+    bool translated = false;        ///< the pose has a measured translation (not rotation-only)
 };
 
 struct KeyframeDecision {
     bool new_keyframe = false;
-    bool reset = false;                 ///< a firewall: start a new sequence from the last good pose
+    bool reset = false;  ///< a firewall: start a new sequence from the last good pose
     KeyframeRule rule = KeyframeRule::none;
 };
 
@@ -137,7 +137,8 @@ private:
     int peak_inliers_ = 0;  // the most pose inliers of a translated frame since the last keyframe
     int frames_since_keyframe_ = 0;
     int failed_frames_ = 0;
-    std::array<double, 1000> translations_{};  // ring of the last scale_history translations (1000 is the key's maximum)
+    std::array<double, 1000>
+        translations_{};  // ring of the last scale_history translations (1000 is the key's maximum)
     int translation_count_ = 0;
     int translation_next_ = 0;
 };

@@ -300,8 +300,8 @@ private:
                 }
             }
         }
-        camera_step_ = n > 0 ? Eigen::VectorXd(Eigen::LDLT<Eigen::MatrixXd, Eigen::Lower>(reduced).solve(rhs))
-                             : Eigen::VectorXd();
+        camera_step_ =
+            n > 0 ? Eigen::VectorXd(Eigen::LDLT<Eigen::MatrixXd, Eigen::Lower>(reduced).solve(rhs)) : Eigen::VectorXd();
         if (!camera_step_.allFinite()) return false;
         point_step_.resize(w_.points.size());
         // The linear model's decrease: (-g^T step + damping step^T D step) / 2, D the clamped diagonal.

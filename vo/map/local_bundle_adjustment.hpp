@@ -58,12 +58,12 @@ void describe(V& v, BundleAdjustmentConfig& c) {
 }
 
 struct BundleAdjustmentReport {
-    int keyframes = 0;              ///< poses in the problem (fixed ones included)
-    int points = 0;                 ///< points refined
-    int observations = 0;           ///< residuals
-    double initial_rms_px = 0;      ///< RMS reprojection error before [px]
-    double final_rms_px = 0;        ///< after, over the observations kept [px]
-    int removed_observations = 0;   ///< outliers taken out of the map afterwards
+    int keyframes = 0;             ///< poses in the problem (fixed ones included)
+    int points = 0;                ///< points refined
+    int observations = 0;          ///< residuals
+    double initial_rms_px = 0;     ///< RMS reprojection error before [px]
+    double final_rms_px = 0;       ///< after, over the observations kept [px]
+    int removed_observations = 0;  ///< outliers taken out of the map afterwards
     int iterations = 0;
 };
 

@@ -7,8 +7,8 @@
 // At a keyframe:  id = map.add_keyframe(T_w_c);  p = map.add_point(p_w);  map.add_observation(p, id, bearing);
 // Per frame, tracking reads map.points() (or the ids it kept from the last frame) and map.point(id).
 #include <cstdint>
-#include <limits>
 #include <deque>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 

@@ -60,8 +60,10 @@ Status check_matchable(const Features& query, const Features& train) {
                                    train.descriptors.type(), "); both sides must come from one front-end"));
     const int expected = query.binary ? CV_8U : CV_32F;
     if (query.descriptors.type() != expected)
-        return make_error(log::str("matching: ", query.binary ? "binary" : "float", " descriptors must be of OpenCV "
-                                   "type ", expected, ", got ", query.descriptors.type()));
+        return make_error(log::str("matching: ", query.binary ? "binary" : "float",
+                                   " descriptors must be of OpenCV "
+                                   "type ",
+                                   expected, ", got ", query.descriptors.type()));
     return {};
 }
 
@@ -92,8 +94,7 @@ void match_binary_brute_force(const MatchingConfig& config, const Features& quer
         if (!within_limit(m)) continue;
         if (cross_check) {
             if (backward[static_cast<std::size_t>(n.index)].index == q) out.push_back(m);
-        } else if (n.second_distance == INT_MAX ||
-                   m.distance < config.ratio * static_cast<float>(n.second_distance)) {
+        } else if (n.second_distance == INT_MAX || m.distance < config.ratio * static_cast<float>(n.second_distance)) {
             // With a single neighbour (a one-feature train set) there is nothing to be confused with.
             out.push_back(m);
         }

@@ -104,8 +104,10 @@ inline unsigned rows_in_block(int block, int train_rows) {
     return (1u << rows) - 1;
 }
 
-__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(
-    const std::uint64_t* query, int query_rows, const std::uint64_t* blocks, int train_rows, TwoNearest* of_query) {
+__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(const std::uint64_t* query,
+                                                                              int query_rows,
+                                                                              const std::uint64_t* blocks,
+                                                                              int train_rows, TwoNearest* of_query) {
     const int block_count = (train_rows + kBlockRows - 1) / kBlockRows;
     alignas(64) std::uint64_t distances[kBlockRows];
     for (int q = 0; q < query_rows; ++q) {
@@ -134,8 +136,8 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(
 
 /// nearest_rows with the word count and the train side chosen at run time.
 template <int kWords>
-void nearest_rows_of(const std::uint64_t* query, int query_rows, const std::uint64_t* train, int train_rows,
-                     int words, TwoNearest* of_query, TwoNearest* of_train) {
+void nearest_rows_of(const std::uint64_t* query, int query_rows, const std::uint64_t* train, int train_rows, int words,
+                     TwoNearest* of_query, TwoNearest* of_train) {
     if (of_train != nullptr) {
         nearest_rows<kWords, true>(query, query_rows, train, train_rows, words, of_query, of_train);
     } else {
@@ -176,13 +178,13 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
 
 void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<TwoNearest>& nearest_train_of_query,
                      std::vector<TwoNearest>* nearest_query_of_train, HammingKernel kernel) {
-    CV_Assert(query.type() == CV_8U && train.type() == CV_8U && (query.empty() || train.empty() ||
-                                                                 query.cols == train.cols));
+    CV_Assert(query.type() == CV_8U && train.type() == CV_8U &&
+              (query.empty() || train.empty() || query.cols == train.cols));
     static const bool has_avx512 = hamming_kernels_available().front() == HammingKernel::avx512;
     CV_Assert(kernel != HammingKernel::avx512 || has_avx512);  // its instructions would stop the process
     nearest_train_of_query.assign(static_cast<std::size_t>(query.rows), TwoNearest{});
-    if (nearest_query_of_train != nullptr) nearest_query_of_train->assign(static_cast<std::size_t>(train.rows),
-                                                                          TwoNearest{});
+    if (nearest_query_of_train != nullptr)
+        nearest_query_of_train->assign(static_cast<std::size_t>(train.rows), TwoNearest{});
     if (query.empty() || train.empty()) return;
     const int words = (query.cols + 7) / 8;
     std::vector<std::uint64_t> packed_query, packed_train;

@@ -17,9 +17,9 @@ int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes);
 
 /// A descriptor's nearest and second-nearest rows of another set.
 struct TwoNearest {
-    int index = -1;                  ///< the nearest row, -1 when the other set is empty
-    int distance = INT_MAX;          ///< its distance
-    int second_distance = INT_MAX;   ///< the second-nearest row's distance, INT_MAX when there is none
+    int index = -1;                 ///< the nearest row, -1 when the other set is empty
+    int distance = INT_MAX;         ///< its distance
+    int second_distance = INT_MAX;  ///< the second-nearest row's distance, INT_MAX when there is none
 };
 
 /// For every row of `query`, its two nearest rows of `train`; with `nearest_query_of_train`, also every train row's

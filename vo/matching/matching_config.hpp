@@ -51,9 +51,9 @@ struct GuidedConfig {
 
 template <class V>
 void describe(V& v, GuidedConfig& c) {
-    v.field("window_px", c.window_px, config::Range<double>{1.0, 1000.0},
-            config::Doc("guided matching: radius of the search window around a map point's predicted position")
-                .unit("px"));
+    v.field(
+        "window_px", c.window_px, config::Range<double>{1.0, 1000.0},
+        config::Doc("guided matching: radius of the search window around a map point's predicted position").unit("px"));
 }
 
 /// The "vo.matching" block.

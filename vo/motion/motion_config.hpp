@@ -111,8 +111,7 @@ void describe(V& v, PnpConfig& c) {
             config::Doc("inliers needed to accept the pose"));
     v.field("ransac_threshold_px", c.ransac_threshold_px, config::Range<double>{1e-3, 100.0},
             config::Doc("RANSAC and final inlier threshold").unit("px"));
-    v.field("ransac_iterations", c.ransac_iterations, config::Range<int>{1, 100000},
-            config::Doc("RANSAC iterations"));
+    v.field("ransac_iterations", c.ransac_iterations, config::Range<int>{1, 100000}, config::Doc("RANSAC iterations"));
     v.field("ransac_confidence", c.ransac_confidence, config::Range<double>{0.5, 0.999999},
             config::Doc("RANSAC confidence (`config/kitti.json`: 0.95)"));
     v.field("refine_iterations", c.refine_iterations, config::Range<int>{0, 100},

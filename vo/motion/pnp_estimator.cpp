@@ -139,8 +139,8 @@ bool PnpEstimator::estimate(const std::vector<Eigen::Vector3d>& points_w, const 
             cv::cv2eigen(rvec, r);
             cv::cv2eigen(tvec, t);
             const double angle = r.norm();
-            const Eigen::Matrix3d R = angle < 1e-12 ? Eigen::Matrix3d::Identity()
-                                                    : Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+            const Eigen::Matrix3d R =
+                angle < 1e-12 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
             // RANSAC's pose fits its inliers at the threshold, as a rule; but the pose solvePnPRansac returned at a
             // fast turn's first frame on the 160 degree fisheye fitted 5 of its 118 inliers (their median error was
             // 10 px), and the selection there lost the pose. Where fewer than half of them fit, it is refined on them

@@ -19,11 +19,11 @@ namespace kuupvo::vo {
 
 struct PnpResult {
     bool ok = false;
-    Pose T_c_w;                             ///< world -> current camera
+    Pose T_c_w;  ///< world -> current camera
     int inliers = 0;
-    std::vector<unsigned char> inlier_mask; ///< per correspondence
-    double rms_error_px = 0;                ///< RMS angular error of the inliers, times the focal length [px]
-    bool ransac = false;                    ///< RANSAC ran: there was no prediction, or too few pairs agreed with it
+    std::vector<unsigned char> inlier_mask;  ///< per correspondence
+    double rms_error_px = 0;                 ///< RMS angular error of the inliers, times the focal length [px]
+    bool ransac = false;                     ///< RANSAC ran: there was no prediction, or too few pairs agreed with it
 };
 
 class PnpEstimator {

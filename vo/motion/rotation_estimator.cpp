@@ -13,8 +13,7 @@ RotationEstimator::RotationEstimator(const RotationConfig& config, double focal_
       cos_threshold_(std::cos(config.ransac_threshold_px / focal_px)) {}
 
 int RotationEstimator::count_inliers(const Eigen::Matrix3d& R, const std::vector<Eigen::Vector3d>& ref,
-                                     const std::vector<Eigen::Vector3d>& cur,
-                                     std::vector<unsigned char>& mask) const {
+                                     const std::vector<Eigen::Vector3d>& cur, std::vector<unsigned char>& mask) const {
     // Compared as cosines: no trigonometry in the inner loop of the RANSAC.
     mask.resize(ref.size());
     int n = 0;

@@ -15,11 +15,12 @@
 namespace kuupvo::vo {
 
 struct RotationEstimate {
-    bool ok = false;                           ///< false when there were too few pairs for a rotation
-    Eigen::Matrix3d R_cur_ref = Eigen::Matrix3d::Identity();  ///< maps reference-camera directions into the current camera
+    bool ok = false;  ///< false when there were too few pairs for a rotation
+    Eigen::Matrix3d R_cur_ref =
+        Eigen::Matrix3d::Identity();  ///< maps reference-camera directions into the current camera
     int inliers = 0;
-    std::vector<unsigned char> inlier_mask;    ///< per pair, 1 for an inlier of the rotation
-    double median_parallax_deg = 0;            ///< median over all pairs of the angle between b_cur and R b_ref [deg]
+    std::vector<unsigned char> inlier_mask;  ///< per pair, 1 for an inlier of the rotation
+    double median_parallax_deg = 0;          ///< median over all pairs of the angle between b_cur and R b_ref [deg]
 };
 
 class RotationEstimator {

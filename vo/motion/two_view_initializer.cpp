@@ -46,8 +46,8 @@ double homography_score(const Eigen::Matrix3d& H, const std::vector<cv::Point2d>
         const Eigen::Vector3d x1 = homogeneous(ref[i]), x2 = homogeneous(cur[i]);
         const Eigen::Vector3d to_cur = H * x1, to_ref = H_inv * x2;
         if (std::abs(to_cur.z()) < 1e-12 || std::abs(to_ref.z()) < 1e-12) continue;
-        const double transfer_sq = (to_cur.hnormalized() - x2.head<2>()).squaredNorm() +
-                                   (to_ref.hnormalized() - x1.head<2>()).squaredNorm();
+        const double transfer_sq =
+            (to_cur.hnormalized() - x2.head<2>()).squaredNorm() + (to_ref.hnormalized() - x1.head<2>()).squaredNorm();
         const double error = 0.25 * transfer_sq * inv_sigma_sq;
         if (error < kChi2TwoDof) score += kChi2TwoDof - error;
     }
@@ -113,8 +113,9 @@ const TwoViewInitializer::Candidate* TwoViewInitializer::choose(const std::vecto
     std::vector<std::pair<double, const Candidate*>> rivals;
     for (const Candidate& c : sorted)
         if (c.good > ambiguous_good || &c == &sorted[0])
-            rivals.emplace_back(Eigen::AngleAxisd(rotation_estimate_.R_cur_ref.transpose() *
-                                                  c.T_cur_ref.rotation_matrix()).angle(), &c);
+            rivals.emplace_back(
+                Eigen::AngleAxisd(rotation_estimate_.R_cur_ref.transpose() * c.T_cur_ref.rotation_matrix()).angle(),
+                &c);
     std::sort(rivals.begin(), rivals.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     const double nearest = rivals[0].first, next = rivals[1].first;
     const bool clear = next > 2.0 * nearest && next - nearest > deg_to_rad(2.0);
@@ -161,8 +162,7 @@ void TwoViewInitializer::refine(const std::vector<Eigen::Vector3d>& bearings_ref
 }
 
 TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>& bearings_ref,
-                                              const std::vector<Eigen::Vector3d>& bearings_cur,
-                                              TwoViewResult& out) {
+                                              const std::vector<Eigen::Vector3d>& bearings_cur, TwoViewResult& out) {
     const TwoViewConfig& cfg = config_.init;
     const std::size_t n = std::min(bearings_ref.size(), bearings_cur.size());
     // Reset field by field so that the point buffers keep their capacity from frame to frame.
@@ -200,9 +200,9 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     const double threshold = cfg.ransac_threshold_px / focal_px_;
     const double inv_sigma_sq = focal_px_ * focal_px_ / (cfg.pixel_sigma * cfg.pixel_sigma);
     cv::Mat essential_mask, homography_mask;
-    const cv::Mat essentials = cv::findEssentialMat(fit_ref_, fit_cur_, 1.0, cv::Point2d(0, 0), cv::RANSAC,
-                                                    cfg.ransac_confidence, threshold, cfg.ransac_max_iterations,
-                                                    essential_mask);
+    const cv::Mat essentials =
+        cv::findEssentialMat(fit_ref_, fit_cur_, 1.0, cv::Point2d(0, 0), cv::RANSAC, cfg.ransac_confidence, threshold,
+                             cfg.ransac_max_iterations, essential_mask);
     const cv::Mat homography = cv::findHomography(fit_ref_, fit_cur_, cv::RANSAC, threshold, homography_mask,
                                                   cfg.ransac_max_iterations, cfg.ransac_confidence);
 
@@ -226,10 +226,9 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     if (score_e <= 0 && score_h <= 0) return finish(TwoViewOutcome::no_model);
     out.homography_score_ratio = score_h / (score_h + score_e);
     const bool homography_first = out.homography_score_ratio > cfg.homography_ratio;
-    const TwoViewOutcome first = homography_first ? from_model(TwoViewModel::homography, H, homography_mask,
-                                                               bearings_ref, bearings_cur, out)
-                                                  : from_model(TwoViewModel::essential, E, essential_mask,
-                                                               bearings_ref, bearings_cur, out);
+    const TwoViewOutcome first =
+        homography_first ? from_model(TwoViewModel::homography, H, homography_mask, bearings_ref, bearings_cur, out)
+                         : from_model(TwoViewModel::essential, E, essential_mask, bearings_ref, bearings_cur, out);
     if (first == TwoViewOutcome::initialised) return finish(first);
     // The scores pick the model that fits better, not the one whose pose is clear: on a road, near-planar but with
     // kerbs and cars beside it, the homography may win by a little and still leave its twofold ambiguity, while the
@@ -239,10 +238,10 @@ TwoViewOutcome TwoViewInitializer::initialise(const std::vector<Eigen::Vector3d>
     const bool other_fits = homography_first ? score_e > 0 : score_h > 0 && cfg.homography_ratio < 1.0;
     if (other_fits) {
         const TwoViewResult preferred = out;
-        const TwoViewOutcome second = homography_first ? from_model(TwoViewModel::essential, E, essential_mask,
-                                                                    bearings_ref, bearings_cur, out)
-                                                       : from_model(TwoViewModel::homography, H, homography_mask,
-                                                                    bearings_ref, bearings_cur, out);
+        const TwoViewOutcome second =
+            homography_first
+                ? from_model(TwoViewModel::essential, E, essential_mask, bearings_ref, bearings_cur, out)
+                : from_model(TwoViewModel::homography, H, homography_mask, bearings_ref, bearings_cur, out);
         if (second == TwoViewOutcome::initialised) return finish(second);
         out = preferred;
     }
@@ -298,8 +297,10 @@ TwoViewOutcome TwoViewInitializer::from_model(TwoViewModel model, const Eigen::M
             candidates.push_back({Pose(to_eigen(rotations[k]), t_h.normalized()), 0});
         }
     }
-    for (Candidate& c : candidates) c.good = count_good_points(c.T_cur_ref, bearings_ref, bearings_cur, inliers, nullptr);
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.good > b.good; });
+    for (Candidate& c : candidates)
+        c.good = count_good_points(c.T_cur_ref, bearings_ref, bearings_cur, inliers, nullptr);
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& a, const Candidate& b) { return a.good > b.good; });
     if (candidates.empty() || candidates[0].good < cfg.min_triangulated) return TwoViewOutcome::too_few_points;
     const Candidate* chosen = choose(candidates);
     if (!chosen) return TwoViewOutcome::ambiguous_pose;
@@ -310,7 +311,8 @@ TwoViewOutcome TwoViewInitializer::from_model(TwoViewModel model, const Eigen::M
     out.triangulated = static_cast<int>(std::count(out.point_valid.begin(), out.point_valid.end(), 1));
     out.median_triangulation_angle_deg = rad_to_deg(median_in_place(angles_));
     if (out.triangulated < cfg.min_triangulated) return TwoViewOutcome::too_few_points;
-    if (out.median_triangulation_angle_deg < cfg.min_triangulation_angle_deg) return TwoViewOutcome::not_enough_parallax;
+    if (out.median_triangulation_angle_deg < cfg.min_triangulation_angle_deg)
+        return TwoViewOutcome::not_enough_parallax;
     return TwoViewOutcome::initialised;
 }
 

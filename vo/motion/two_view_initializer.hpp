@@ -38,14 +38,14 @@ enum class TwoViewModel { none, essential, homography };
 struct TwoViewResult {
     TwoViewOutcome outcome = TwoViewOutcome::too_few_matches;
     TwoViewModel model = TwoViewModel::none;
-    Pose T_cur_ref;                       ///< reference camera -> current camera, |t| = 1 when initialised
-    double parallax_deg = 0;              ///< median de-rotated parallax of all pairs [deg]
-    double homography_score_ratio = 0;    ///< S_H / (S_H + S_E)
-    int model_inliers = 0;                ///< inliers of the chosen model
-    int triangulated = 0;                 ///< pairs with a valid point
+    Pose T_cur_ref;                             ///< reference camera -> current camera, |t| = 1 when initialised
+    double parallax_deg = 0;                    ///< median de-rotated parallax of all pairs [deg]
+    double homography_score_ratio = 0;          ///< S_H / (S_H + S_E)
+    int model_inliers = 0;                      ///< inliers of the chosen model
+    int triangulated = 0;                       ///< pairs with a valid point
     double median_triangulation_angle_deg = 0;  ///< median ray angle of the inliers in front of both cameras [deg]
-    std::vector<Eigen::Vector3d> points_ref;   ///< per pair, the point in the reference camera frame
-    std::vector<unsigned char> point_valid;    ///< per pair, 1 where points_ref holds a checked point
+    std::vector<Eigen::Vector3d> points_ref;    ///< per pair, the point in the reference camera frame
+    std::vector<unsigned char> point_valid;     ///< per pair, 1 where points_ref holds a checked point
 };
 
 class TwoViewInitializer {
@@ -78,11 +78,11 @@ private:
     double focal_px_;
     RotationEstimator rotation_;
     RotationEstimate rotation_estimate_;
-    std::vector<int> fit_index_;               // pair index of each point handed to OpenCV
+    std::vector<int> fit_index_;  // pair index of each point handed to OpenCV
     std::vector<cv::Point2d> fit_ref_, fit_cur_;
     std::vector<unsigned char> essential_inliers_, homography_inliers_;
     std::vector<double> angles_;
-    Map map_{2};                         // scratch map of the two-view refinement
+    Map map_{2};  // scratch map of the two-view refinement
     std::vector<PointId> point_of_pair_;
 };
 

@@ -64,14 +64,14 @@ struct MapCorrespondences {
 };
 
 struct RotationOnlyPose {
-    Pose T_w_c;       ///< the reference's position, turned by the estimated rotation
+    Pose T_w_c;  ///< the reference's position, turned by the estimated rotation
     int inliers = 0;
 };
 
 /// What the keyframe rules judge, from the association's view of the frame.
 struct AssociationEvidence {
-    int matches = 0;                 ///< matches (or continued tracks) to the keyframe; 0 counts as a failed frame
-    double median_distance_px = 0;   ///< vo.keyframe.median_distance_px's measure
+    int matches = 0;                ///< matches (or continued tracks) to the keyframe; 0 counts as a failed frame
+    double median_distance_px = 0;  ///< vo.keyframe.median_distance_px's measure
 };
 
 struct KeyframeOutcome {

@@ -60,15 +60,15 @@ private:
 
     OdometryContext c_;
     FeatureTracks tracks_;
-    bool initialising_ = true;          // no map yet: the tracks' init bearings are the reference's
-    Pose T_w_c_;                        // of the frame in work, once estimated
+    bool initialising_ = true;  // no map yet: the tracks' init bearings are the reference's
+    Pose T_w_c_;                // of the frame in work, once estimated
     // For the prediction from the tracks' last flows: whether the last frame, and the one before it, had a pose,
     // and the pose of the one before as the motion model held it when the last frame began.
     bool last_posed_ = false, before_last_posed_ = false;
     Pose before_last_T_w_c_;
     std::vector<cv::Point2f> predicted_;
     std::vector<Eigen::Vector3d> bearings_a_, bearings_b_, pnp_points_;
-    std::vector<int> pair_track_;       // track index of each pair / PnP correspondence
+    std::vector<int> pair_track_;  // track index of each pair / PnP correspondence
     RotationEstimate rotation_estimate_;
 };
 

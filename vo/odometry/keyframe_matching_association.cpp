@@ -29,7 +29,7 @@ struct ViewFeatures {
     Features features;
     std::vector<Eigen::Vector3d> bearings;  ///< unit bearing per keypoint (valid[i] says whether it has one)
     std::vector<unsigned char> valid;
-    std::vector<PointId> points;            ///< map point per keypoint, kNoPoint when none
+    std::vector<PointId> points;  ///< map point per keypoint, kNoPoint when none
     /// Per keypoint without a point: the earliest map keyframe that saw it, when it was matched from keyframe to
     /// keyframe since then without the baseline to be triangulated.
     std::vector<std::optional<Sighting>> first_sighting;

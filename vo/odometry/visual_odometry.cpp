@@ -29,7 +29,7 @@ VisualOdometry::VisualOdometry(const PipelineConfig& config, Preprocessor prepro
       rotation_(config_.motion.rotation, focal_px_),
       map_(config_.ba.window_keyframes),
       association_(make_association(config_, OdometryContext{config_, camera_, focal_px_, *front_end_, matcher_,
-                                                              rotation_, map_, motion_})),
+                                                             rotation_, map_, motion_})),
       rules_(association_->rules()),
       policy_(config_.keyframe, rules_.keyframe_below_peak_share),
       max_features_(config_.features.max_features) {
@@ -81,8 +81,10 @@ void VisualOdometry::try_initialise() {
     odometry_.matches = static_cast<int>(pairs.reference.size());
     if (odometry_.matches < config_.motion.init.min_matches) {
         // The view has changed too much since the reference: initialise from this frame instead.
-        error_ = "initialising: " + std::to_string(odometry_.matches) + " correspondences to the reference, fewer "
-                 "than " + std::to_string(config_.motion.init.min_matches) + "; this frame becomes the reference";
+        error_ = "initialising: " + std::to_string(odometry_.matches) +
+                 " correspondences to the reference, fewer "
+                 "than " +
+                 std::to_string(config_.motion.init.min_matches) + "; this frame becomes the reference";
         start_initialisation();
         return;
     }
@@ -141,8 +143,11 @@ bool VisualOdometry::estimate_pose(const Pose& predicted_T_w_c) {
         accept_pose(turned->T_w_c);
         return true;
     }
-    error_ = "tracking: " + std::to_string(correspondences.points_w.size()) + " map points matched, PnP found no "
-             "pose with " + std::to_string(config_.motion.pnp.min_inliers) + " inliers and the motion is not a pure "
+    error_ = "tracking: " + std::to_string(correspondences.points_w.size()) +
+             " map points matched, PnP found no "
+             "pose with " +
+             std::to_string(config_.motion.pnp.min_inliers) +
+             " inliers and the motion is not a pure "
              "rotation";
     odometry_.state = TrackingState::lost;
     odometry_.T_w_c = motion_.last_good_T_w_c();

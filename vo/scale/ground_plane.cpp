@@ -16,7 +16,9 @@ struct Plane {
     double height;           // the camera's distance above it: normal . p + height = 0 on the plane
 };
 
-double distance_to(const Plane& plane, const Eigen::Vector3d& p) { return std::abs(plane.normal.dot(p) + plane.height); }
+double distance_to(const Plane& plane, const Eigen::Vector3d& p) {
+    return std::abs(plane.normal.dot(p) + plane.height);
+}
 
 /// Least-squares plane through `points` (the smallest eigenvector of their scatter), oriented like `up`.
 std::optional<Plane> least_squares_plane(const std::vector<const Eigen::Vector3d*>& points, const Eigen::Vector3d& up) {

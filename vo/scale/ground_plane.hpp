@@ -18,10 +18,10 @@ Eigen::Vector3d camera_up(double pitch_down_deg);
 
 struct GroundPlane {
     Eigen::Vector3d normal_c = Eigen::Vector3d::Zero();  ///< unit normal in the camera frame, pointing up
-    double height = 0;     ///< distance of the optical centre above the plane [VO units]
-    int candidates = 0;    ///< points below the horizon
-    int inliers = 0;       ///< of those, within the inlier distance of the plane
-    double rms = 0;        ///< RMS distance of the inliers from the plane [VO units]
+    double height = 0;                                   ///< distance of the optical centre above the plane [VO units]
+    int candidates = 0;                                  ///< points below the horizon
+    int inliers = 0;                                     ///< of those, within the inlier distance of the plane
+    double rms = 0;                                      ///< RMS distance of the inliers from the plane [VO units]
 };
 
 class GroundPlaneFitter {

@@ -85,8 +85,7 @@ void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
 
 void ScaleEstimator::keep_window(std::deque<Measurement>& measurements, Timestamp newest) const {
     const auto count = static_cast<std::size_t>(config_.fusion.window_keyframes);
-    while (measurements.size() > count &&
-           seconds_between(newest, measurements.front().time) > config_.fusion.window_s)
+    while (measurements.size() > count && seconds_between(newest, measurements.front().time) > config_.fusion.window_s)
         measurements.pop_front();
 }
 

@@ -86,13 +86,13 @@ private:
     std::optional<std::uint32_t> reset_counter_;
     bool slip_since_keyframe_ = false;
 
-    std::optional<double> scale_;        // m per VO unit, once any source gave one
+    std::optional<double> scale_;             // m per VO unit, once any source gave one
     std::optional<Timestamp> last_measured_;  // the newest keyframe that added a measurement
     double relative_sigma_ = std::numeric_limits<double>::infinity();
-    std::optional<Eigen::Vector3d> last_vo_position_;  // of the last frame with a pose
-    Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();  // committed at known scales
+    std::optional<Eigen::Vector3d> last_vo_position_;              // of the last frame with a pose
+    Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();    // committed at known scales
     Eigen::Vector3d pending_vo_motion_ = Eigen::Vector3d::Zero();  // VO motion before any scale was known
-    std::optional<Timestamp> awaiting_since_;  // the first pose withheld for want of a scale
+    std::optional<Timestamp> awaiting_since_;                      // the first pose withheld for want of a scale
     MetricOdometry out_;
 };
 

@@ -31,16 +31,16 @@
 namespace kuupvo::vo {
 
 struct Track {
-    cv::Point2f pixel;                 ///< in the newest frame
-    cv::Point2f flow;                  ///< its move into the newest frame [px]; zero in the frame it was born
-    Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();           ///< unit bearing in the newest frame
-    int age = 0;                       ///< frames it has been followed; 0 in the frame it was born
-    PointId point = kNoPoint;          ///< its map point, when it has one
+    cv::Point2f pixel;  ///< in the newest frame
+    cv::Point2f flow;   ///< its move into the newest frame [px]; zero in the frame it was born
+    Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();  ///< unit bearing in the newest frame
+    int age = 0;                                         ///< frames it has been followed; 0 in the frame it was born
+    PointId point = kNoPoint;                            ///< its map point, when it has one
     std::optional<KeyframeId> anchor;  ///< the first keyframe that saw it: one end of its triangulation
-    Eigen::Vector3d anchor_bearing = Eigen::Vector3d::UnitZ();    ///< its bearing in that keyframe
-    std::optional<cv::Point2f> keyframe_pixel;     ///< its pixel in the newest keyframe, when it was seen there
+    Eigen::Vector3d anchor_bearing = Eigen::Vector3d::UnitZ();  ///< its bearing in that keyframe
+    std::optional<cv::Point2f> keyframe_pixel;  ///< its pixel in the newest keyframe, when it was seen there
     Eigen::Vector3d keyframe_bearing = Eigen::Vector3d::UnitZ();  ///< and its bearing there
-    bool seen_at_init_reference = false;           ///< it was seen in the reference frame of the initialisation
+    bool seen_at_init_reference = false;  ///< it was seen in the reference frame of the initialisation
     Eigen::Vector3d init_bearing = Eigen::Vector3d::UnitZ();  ///< its bearing there
 };
 
@@ -88,7 +88,7 @@ private:
     GridConfig grid_;
     double min_corner_distance_px_;
     std::vector<Track> tracks_;
-    cv::Mat descriptors_;          // describing front-ends: row i describes tracks_[i]
+    cv::Mat descriptors_;  // describing front-ends: row i describes tracks_[i]
     int features_found_ = 0;
     int continued_ = 0;
     Features found_;

@@ -37,13 +37,9 @@ public:
         const Event event = events_.empty() ? timeout_event() : events_.front();
         if (!events_.empty()) events_.pop_front();
         switch (event.kind) {
-            case Event::Kind::timeout:
-                clock_.sleep_for(timeout_ms * 1e-3);
-                return false;
-            case Event::Kind::error:
-                return make_error(event.error);
-            case Event::Kind::frame:
-                break;
+            case Event::Kind::timeout: clock_.sleep_for(timeout_ms * 1e-3); return false;
+            case Event::Kind::error: return make_error(event.error);
+            case Event::Kind::frame: break;
         }
         clock_.sleep_for(0.05);
         counters.frames_dropped += event.dropped;
@@ -155,7 +151,8 @@ TEST_CASE("reconnecting source: an error mid-run closes the session, retries, an
 
     const double lost_at = camera.clock.now().seconds();
     CHECK(next_delivery(source, frame) == NextFrame::frame_after_reconnect);
-    CHECK(camera.clock.now().seconds() - lost_at == doctest::Approx(0.5 + 1.0 + 0.05));  // waits restart at the initial one
+    CHECK(camera.clock.now().seconds() - lost_at ==
+          doctest::Approx(0.5 + 1.0 + 0.05));  // waits restart at the initial one
     CHECK(source.link_status().link == CameraLink::streaming);
     CHECK(source.counters().reconnects == 1);
     CHECK(source.counters().frames_delivered == 3);

@@ -102,7 +102,8 @@ TEST_CASE("replay: euroc-v101-micro opens with its frames, times, intrinsics, di
     REQUIRE(frames.size() == 95);
     CHECK(frames.front().capture_time.ns == 1403715273262142976);
     CHECK(frames[1].capture_time.ns == 1403715273312143104);
-    CHECK(seconds_between(frames.back().capture_time, frames.front().capture_time) == doctest::Approx(4.7).epsilon(1e-6));
+    CHECK(seconds_between(frames.back().capture_time, frames.front().capture_time) ==
+          doctest::Approx(4.7).epsilon(1e-6));
     for (const auto& frame : frames) {
         CHECK(frame.image.cols == 752);
         CHECK(frame.image.rows == 480);

@@ -337,8 +337,9 @@ TEST_CASE("replay: EuRoC layout from a temp folder, and its errors") {
         CHECK(message.find("cannot parse") != std::string::npos);
     }
     SUBCASE("sensor.yaml with a wrong key") {
-        test::write_file(camera + "/sensor.yaml", "%YAML:1.0\ncamera_model: pinhole\ndistortion_model: radtan\n"
-                                                  "resolution: [64, 48]\nintrinsics: [40.0, 41.0, 31.5]\n");
+        test::write_file(camera + "/sensor.yaml",
+                         "%YAML:1.0\ncamera_model: pinhole\ndistortion_model: radtan\n"
+                         "resolution: [64, 48]\nintrinsics: [40.0, 41.0, 31.5]\n");
         CHECK(open_error(dir.path()).find("sensor.yaml: intrinsics: expected a list of 4 numbers") !=
               std::string::npos);
     }
@@ -355,7 +356,8 @@ TEST_CASE("replay: TUM rgb.txt and the TUM mono layout with camera.txt") {
     SUBCASE("rgb.txt") {
         write_png(dir.file("rgb/1.5.png"), test_image(0));
         write_png(dir.file("rgb/1.6.png"), test_image(1));
-        test::write_file(dir.file("rgb.txt"), "# color images\n# timestamp filename\n1.5 rgb/1.5.png\n1.6 rgb/1.6.png\n");
+        test::write_file(dir.file("rgb.txt"),
+                         "# color images\n# timestamp filename\n1.5 rgb/1.5.png\n1.6 rgb/1.6.png\n");
         CHECK(detect_replay_format(dir.path()) == ReplayFormat::tum);
         auto source = open_replay(dir.path(), ReplayConfig{});
         REQUIRE_MESSAGE(source.ok(), (source.ok() ? "" : source.message()));
@@ -427,7 +429,8 @@ TEST_CASE("replay: a video file is decoded frame by frame") {
     test::TempDir dir;
     const std::string file = dir.file("clip.avi");
     {
-        cv::VideoWriter writer(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(kWidth, kHeight), true);
+        cv::VideoWriter writer(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(kWidth, kHeight),
+                               true);
         REQUIRE(writer.isOpened());
         for (int i = 0; i < 5; ++i) writer.write(test_image(i, 3));
     }

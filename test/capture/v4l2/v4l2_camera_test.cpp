@@ -92,7 +92,8 @@ TEST_CASE("v4l2: capture.kind replay is no live source") {
     CHECK(source.message() == "capture.kind replay: not a live camera (a dataset is opened with the replay block)");
 }
 
-TEST_CASE("v4l2: frames from /dev/video0 are grey, in order, on CLOCK_MONOTONIC" * doctest::skip(!have_video_device())) {
+TEST_CASE("v4l2: frames from /dev/video0 are grey, in order, on CLOCK_MONOTONIC" *
+          doctest::skip(!have_video_device())) {
     // Whatever the device offers: GREY is asked for, and the driver may answer with another format kuupvo converts.
     CaptureConfig config = v4l2_config("/dev/video0");
     config.pixel_format = PixelFormat::grey;

@@ -55,8 +55,8 @@ TEST_CASE("config: missing keys keep their defaults") {
 }
 
 TEST_CASE("config: values are read") {
-    auto r = cfg::read(json::parse(R"({"enabled": false, "colour": "green", "inner": {"n_features": 5, "ratio": 0.5}})"),
-                       Outer{});
+    auto r = cfg::read(
+        json::parse(R"({"enabled": false, "colour": "green", "inner": {"n_features": 5, "ratio": 0.5}})"), Outer{});
     REQUIRE(r.ok());
     CHECK_FALSE(r->enabled);
     CHECK(r->colour == Colour::green);

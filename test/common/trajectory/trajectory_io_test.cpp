@@ -83,8 +83,7 @@ TEST_CASE("trajectory io: bad files give errors naming file and line") {
     CHECK(error_of(read_tum(dir.file("missing.tum"))).find("cannot open") != std::string::npos);
     CHECK(write_and_read_tum("").find("no data lines") != std::string::npos);
     CHECK(write_and_read_tum("# only a comment\n\n").find("no data lines") != std::string::npos);
-    CHECK(write_and_read_tum(good + "2.0 0 0 0 0 0 1\n").find("bad.tum:2: 7 columns, expected 8") !=
-          std::string::npos);
+    CHECK(write_and_read_tum(good + "2.0 0 0 0 0 0 1\n").find("bad.tum:2: 7 columns, expected 8") != std::string::npos);
     CHECK(write_and_read_tum(good + "2.0 0 nan 0 0 0 0 1\n").find("bad.tum:2: column 3: 'nan' is not finite") !=
           std::string::npos);
     CHECK(write_and_read_tum(good + "2.0 0 x1 0 0 0 0 1\n").find("bad.tum:2: column 3: 'x1' is not a number") !=
@@ -111,8 +110,7 @@ TEST_CASE("trajectory io: bad files give errors naming file and line") {
           std::string::npos);
 
     test::write_file(dir.file("bad.csv"), "#t,x\n1,0,0,0,1,0,0,0\n2,0,0,0,1,0,0\n");
-    CHECK(error_of(read_euroc_csv(dir.file("bad.csv"))).find("bad.csv:3: 7 columns, expected 8") !=
-          std::string::npos);
+    CHECK(error_of(read_euroc_csv(dir.file("bad.csv"))).find("bad.csv:3: 7 columns, expected 8") != std::string::npos);
     test::write_file(dir.file("bad.csv"), "1.5,0,0,0,1,0,0,0\n");
     CHECK(error_of(read_euroc_csv(dir.file("bad.csv"))).find("bad.csv:1: column 1: '1.5' is not a number") !=
           std::string::npos);

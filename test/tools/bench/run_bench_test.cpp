@@ -30,7 +30,8 @@ std::vector<nlohmann::json> read_runs(const std::string& file) {
 TEST_CASE("make bench: every combination's runs, their medians in results.md, a failed front-end named, the plot" *
           doctest::skip(!kHaveKitti)) {
     kuupvo::test::TempDir dir;
-    const std::string build = fs::absolute(fs::path(kuupvo::test::built_program("kuupvod")).parent_path().parent_path());
+    const std::string build =
+        fs::absolute(fs::path(kuupvo::test::built_program("kuupvod")).parent_path().parent_path());
     const std::string script = "cd '" + kuupvo::test::source_path("") + "' && KUUPVO_DATA='" +
                                fs::path(kuupvo::test::data_path("kitti-mini-straight")).parent_path().string() +
                                "' SEQUENCES=kitti FRONT_ENDS='orb bogus' SCALES=1 THREADS=1 REPEAT=2 WORK='" +

@@ -203,8 +203,8 @@ TEST_CASE("calibrate: bad inputs give errors that name the cause") {
     }
     SUBCASE("a folder whose images cannot be read") {
         kuupvo::test::write_file(dir.file("broken/a.png"), "not a png");
-        CHECK(error_of_run(options_for(dir.file("broken"), dir.file("out")))
-                  .find("cannot read the image folder") != std::string::npos);
+        CHECK(error_of_run(options_for(dir.file("broken"), dir.file("out"))).find("cannot read the image folder") !=
+              std::string::npos);
     }
     SUBCASE("a file that is no video") {
         kuupvo::test::write_file(dir.file("notes.txt"), "hello");
@@ -264,8 +264,7 @@ TEST_CASE("calibrate CLI: flags set the board and the model, bad ones are named"
     CHECK(error_of({"--input", "a", "--out", "b", "--squares", "12"}).find("--squares takes COLUMNSxROWS") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--squares", "2x9"}) == "board.columns: 2 is not in [3, 64]");
     CHECK(error_of({"--input", "a", "--out", "b", "--board", "hex"}).find("board.type: 'hex' is not one of") == 0);
-    CHECK(error_of({"--input", "a", "--out", "b", "--board", "charuco", "--dictionary", "4x4_50", "--squares",
-                    "12x9"})
+    CHECK(error_of({"--input", "a", "--out", "b", "--board", "charuco", "--dictionary", "4x4_50", "--squares", "12x9"})
               .find("board.dictionary: holds fewer markers") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--model", "fish"}).find("--model: 'fish' is not one of") == 0);
     CHECK(error_of({"--input", "a", "--out", "b", "--every", "0"}).find("--every: 0 is not a whole number") == 0);
@@ -281,7 +280,8 @@ TEST_CASE("calibrate input: every n-th frame of a video, named by its index, as 
     {
         cv::VideoWriter writer(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, cv::Size(160, 90), true);
         REQUIRE(writer.isOpened());
-        for (int i = 0; i < 7; ++i) writer.write(cv::Mat(90, 160, CV_8UC3, cv::Scalar(20 + 30 * i, 20 + 30 * i, 20 + 30 * i)));
+        for (int i = 0; i < 7; ++i)
+            writer.write(cv::Mat(90, 160, CV_8UC3, cv::Scalar(20 + 30 * i, 20 + 30 * i, 20 + 30 * i)));
     }
     std::vector<std::string> names;
     std::vector<int> greys;

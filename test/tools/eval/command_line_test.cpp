@@ -18,9 +18,10 @@ std::string error_of(const std::vector<std::string>& args) {
 }  // namespace
 
 TEST_CASE("eval command line: the issue's flags") {
-    const auto cl = parse_command_line({"--ref", "gt.csv", "--est", "vo.txt", "--format", "euroc", "--align", "sim3",
-                                        "--rpe-delta", "10", "--rpe-unit", "m", "--json", "out.json", "--plot",
-                                        "out.png", "--kitti-lengths", "5,10,20,40", "--align-first", "100"});
+    const auto cl = parse_command_line(
+        {"--ref",           "gt.csv",     "--est",         "vo.txt", "--format", "euroc",    "--align", "sim3",
+         "--rpe-delta",     "10",         "--rpe-unit",    "m",      "--json",   "out.json", "--plot",  "out.png",
+         "--kitti-lengths", "5,10,20,40", "--align-first", "100"});
     REQUIRE(cl.ok());
     CHECK(cl->ref_file == "gt.csv");
     CHECK(cl->ref_format == TrajectoryFormat::euroc);
@@ -55,12 +56,10 @@ TEST_CASE("eval command line: bad arguments are errors naming the flag") {
     CHECK(error_of({"--ref", "a", "--est", "b", "--align", "sim4"}).find("--align: 'sim4'") != std::string::npos);
     CHECK(error_of({"--ref", "a", "--est", "b", "--max-diff", "0.01s"}).find("--max-diff: '0.01s' is not a number") !=
           std::string::npos);
-    CHECK(error_of({"--ref", "a", "--est", "b", "--max-diff", "-1"}).find("must not be negative") !=
-          std::string::npos);
+    CHECK(error_of({"--ref", "a", "--est", "b", "--max-diff", "-1"}).find("must not be negative") != std::string::npos);
     CHECK(error_of({"--ref", "a", "--est", "b", "--kitti-lengths", "5,,10"}).find("--kitti-lengths") !=
           std::string::npos);
-    CHECK(error_of({"--ref", "a", "--est", "b", "--kitti-lengths", "5,-10"}).find("not positive") !=
-          std::string::npos);
+    CHECK(error_of({"--ref", "a", "--est", "b", "--kitti-lengths", "5,-10"}).find("not positive") != std::string::npos);
     CHECK(error_of({"--ref", "a", "--est", "b", "--ref-times", "t.txt"}).find("only for a KITTI reference") !=
           std::string::npos);
     CHECK(error_of({"--ref", "a", "--est", "b", "extra"}).find("unexpected argument 'extra'") != std::string::npos);

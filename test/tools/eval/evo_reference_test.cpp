@@ -55,15 +55,15 @@ std::string flag_value(const std::vector<std::string>& command, const std::strin
 eval::ErrorStats kuupvo_stats(const ReferenceRun& run, const std::string& dir) {
     const std::vector<std::string>& c = run.command;
     const std::string& format = c[1];
-    const auto ref = format == "euroc" ? read_euroc_csv(dir + c[2])
-                                       : read_trajectory(dir + c[2], *parse_format(format));
+    const auto ref =
+        format == "euroc" ? read_euroc_csv(dir + c[2]) : read_trajectory(dir + c[2], *parse_format(format));
     const auto est = read_trajectory(dir + c[3], format == "kitti" ? TrajectoryFormat::kitti : TrajectoryFormat::tum);
     REQUIRE_MESSAGE(ref.ok(), ref.message());
     REQUIRE_MESSAGE(est.ok(), est.message());
 
     eval::EvalOptions options;
     options.associate_by = format == "kitti" ? eval::AssociateBy::index : eval::AssociateBy::time;
-    options.align = has_flag(c, "-as") ? eval::AlignMode::sim3
+    options.align = has_flag(c, "-as")  ? eval::AlignMode::sim3
                     : has_flag(c, "-a") ? eval::AlignMode::se3
                                         : eval::AlignMode::none;
     if (c[0] == "evo_rpe") {
@@ -90,9 +90,8 @@ TEST_CASE("eval: every command of evo 1.38.1's reference results is reproduced" 
         REQUIRE(run.command.size() >= 4);
         REQUIRE(run.stats.size() == 7);
         const eval::ErrorStats ours = kuupvo_stats(run, dir);
-        const std::map<std::string, double> computed = {{"max", ours.max},   {"mean", ours.mean},
-                                                        {"median", ours.median}, {"min", ours.min},
-                                                        {"rmse", ours.rmse}, {"sse", ours.sse},
+        const std::map<std::string, double> computed = {{"max", ours.max}, {"mean", ours.mean}, {"median", ours.median},
+                                                        {"min", ours.min}, {"rmse", ours.rmse}, {"sse", ours.sse},
                                                         {"std", ours.std}};
         for (const auto& [name, expected] : run.stats) {
             CAPTURE(name);

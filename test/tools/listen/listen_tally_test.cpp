@@ -37,7 +37,7 @@ TEST_CASE("kuupvo-listen tally: counts that add up, one pose per processed frame
 TEST_CASE("kuupvo-listen tally: what does not add up is named") {
     ListenTally tally;
     tally.add(pose(5));
-    tally.add(pose(4));  // not rising
+    tally.add(pose(4));                                             // not rising
     tally.add(status(kuupvo::status_t::STATE_TRACKING, 10, 6, 3));  // 10 != 6 + 3
     tally.add(status(kuupvo::status_t::STATE_STOPPING, 10, 7, 3));  // 7 processed, but 2 poses
     const auto problems = tally.disagreements();

@@ -14,8 +14,8 @@ TEST_CASE("synth trajectory: the square drives its sides and turns 90 degrees on
     TrajectoryParams p;
     p.type = TrajectoryType::square;
     p.side_m = 1.0;
-    p.speed_mps = 0.25;         // 4 s a side
-    p.turn_rate_deg_s = 30;     // 3 s a turn
+    p.speed_mps = 0.25;      // 4 s a side
+    p.turn_rate_deg_s = 30;  // 3 s a turn
     auto t = Drive::plan(p, 30, 1);
     REQUIRE(t.ok());
     const PlanarState after_side = t->state(4.0);

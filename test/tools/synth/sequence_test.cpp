@@ -70,7 +70,8 @@ TEST_CASE("synth sequence: the output folder has the replay layout") {
     REQUIRE(write_sequence(*sequence, dir.path()).ok());
 
     for (int k = 0; k < 4; ++k) {
-        const cv::Mat image = cv::imread(dir.path() + "/image_0/00000" + std::to_string(k) + ".png", cv::IMREAD_UNCHANGED);
+        const cv::Mat image =
+            cv::imread(dir.path() + "/image_0/00000" + std::to_string(k) + ".png", cv::IMREAD_UNCHANGED);
         REQUIRE(!image.empty());
         CHECK(image.type() == CV_8UC1);
         CHECK(image.cols == 96);
@@ -178,7 +179,8 @@ TEST_CASE("synth sequence: a terrain point reprojects through poses.txt and came
                     if (std::isnan(P.x()) || std::isnan(Pu.x()) || std::isnan(Pv.x())) continue;
                     // Occluded in frame j, or on a depth edge: not the same surface around the pixel.
                     const double range = p_c.norm();
-                    if ((P - X).norm() > 0.02 * range || (Pu - P).norm() > 0.02 * range || (Pv - P).norm() > 0.02 * range)
+                    if ((P - X).norm() > 0.02 * range || (Pu - P).norm() > 0.02 * range ||
+                        (Pv - P).norm() > 0.02 * range)
                         continue;
                     // Where X lies in frame j's rendering: invert the pixel -> ground map linearly around the pixel.
                     Eigen::Matrix<double, 3, 2> jacobian;
@@ -217,7 +219,8 @@ TEST_CASE("synth sequence: every trajectory gives corners spread over the image 
                 detector->detect(image, corners);
                 // A 4 x 4 grid over the image: each cell of the bottom half (all ground) must hold corners.
                 int cells[4][4] = {};
-                for (const auto& c : corners) ++cells[std::min(3, int(c.pt.y * 4 / 360))][std::min(3, int(c.pt.x * 4 / 640))];
+                for (const auto& c : corners)
+                    ++cells[std::min(3, int(c.pt.y * 4 / 360))][std::min(3, int(c.pt.x * 4 / 640))];
                 int ground_cells = 0;
                 for (int r = 2; r < 4; ++r)
                     for (int col = 0; col < 4; ++col) ground_cells += cells[r][col] >= 10;

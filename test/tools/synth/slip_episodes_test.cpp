@@ -31,7 +31,8 @@ TEST_CASE("synth: slip episodes take a tenth of the drive, while driving, and th
         const std::size_t a = frame_at(e.start_s) + 1, b = frame_at(e.end_s) - 1;
         const double wheel = wheels[b] - wheels[a];
         const double moved = (seq.camera_pose(seq.time(static_cast<int>(b))).translation() -
-                              seq.camera_pose(seq.time(static_cast<int>(a))).translation()).norm();
+                              seq.camera_pose(seq.time(static_cast<int>(a))).translation())
+                                 .norm();
         REQUIRE(moved > 0.1);  // driving, not turning
         CHECK(wheel / moved == doctest::Approx(2.0).epsilon(0.05));
     }

@@ -30,7 +30,8 @@ TEST_CASE("synth CLI: bad parameters give errors that name the key") {
     CHECK(error_of({"--frames", "-5", "--bench"}) == "frames: -5 is not in [1, 1000000]");
     CHECK(error_of({"--trajectory", "loop", "--bench"}).find("trajectory.type: 'loop' is not one of: straight") == 0);
     CHECK(error_of({"--fov", "200", "--bench"}) == "camera.fov_deg: 200 is not in [1.0, 180.0]");
-    CHECK(error_of({"--model", "pinhole", "--fov", "170", "--bench"}).find("camera.fov_deg: a pinhole lens needs") == 0);
+    CHECK(error_of({"--model", "pinhole", "--fov", "170", "--bench"}).find("camera.fov_deg: a pinhole lens needs") ==
+          0);
     CHECK(error_of({"--frames", "ten", "--bench"}).find("frames:") == 0);
     CHECK(error_of({"--set", "camera.no_such_key=1", "--bench"}).find("camera.no_such_key") != std::string::npos);
     CHECK(error_of({"--wobble", "--bench"}) == "unknown option '--wobble' (see --help)");

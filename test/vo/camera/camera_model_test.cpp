@@ -19,8 +19,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;
 
-CameraCalibration calibration(CameraModelType model, int width, int height, double fx, double fy, double cx,
-                              double cy, std::vector<double> distortion) {
+CameraCalibration calibration(CameraModelType model, int width, int height, double fx, double fy, double cx, double cy,
+                              std::vector<double> distortion) {
     CameraCalibration c;
     c.model = model;
     c.width = width;
@@ -46,8 +46,7 @@ std::vector<CameraCalibration> example_calibrations<PinholeRadtan>() {
         calibration(CameraModelType::pinhole_radtan, 752, 480, 458.654, 457.296, 367.215, 248.375,
                     {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}),
         // A five-coefficient calibration whose k3 makes the radial distortion fold back beyond the image.
-        calibration(CameraModelType::pinhole_radtan, 640, 480, 500, 505, 322, 241,
-                    {-0.2, 0.05, -0.001, 0.0005, -0.01}),
+        calibration(CameraModelType::pinhole_radtan, 640, 480, 500, 505, 322, 241, {-0.2, 0.05, -0.001, 0.0005, -0.01}),
     };
 }
 
@@ -58,8 +57,7 @@ std::vector<CameraCalibration> example_calibrations<KannalaBrandt>() {
         calibration(CameraModelType::kannala_brandt, 1280, 720, 460, 461, 641.5, 358.25,
                     {0.02, -0.005, 0.001, -0.0001}),
         // EuRoC-like equidistant calibration of a 752x480 camera.
-        calibration(CameraModelType::kannala_brandt, 752, 480, 350, 350, 376, 240,
-                    {-0.01, 0.003, -0.002, 0.0003}),
+        calibration(CameraModelType::kannala_brandt, 752, 480, 350, 350, 376, 240, {-0.01, 0.003, -0.002, 0.0003}),
         // Pure equidistant: no distortion coefficients at all.
         calibration(CameraModelType::kannala_brandt, 1280, 720, 400, 400, 639.5, 359.5, {}),
     };
@@ -150,8 +148,8 @@ TEST_CASE("camera: the fisheye's valid field of view reaches 80 degrees off axis
     REQUIRE(uv.has_value());
     // theta_d of 80 degrees with these coefficients, times fx, right of the principal point.
     const double t = 80 * kDegree;
-    const double theta_d = t * (1 + 0.02 * t * t - 0.005 * std::pow(t, 4) + 0.001 * std::pow(t, 6) -
-                                0.0001 * std::pow(t, 8));
+    const double theta_d =
+        t * (1 + 0.02 * t * t - 0.005 * std::pow(t, 4) + 0.001 * std::pow(t, 6) - 0.0001 * std::pow(t, 8));
     CHECK(uv->x() == doctest::Approx(641.5 + 460 * theta_d).epsilon(1e-12));
     CHECK(uv->y() == doctest::Approx(358.25).epsilon(1e-12));
 }
@@ -243,15 +241,17 @@ TEST_CASE("camera: bad calibrations are errors that say what is wrong") {
     three_coefficients.distortion = {0.1, 0.01, 0.0};
     r = CameraModel::create(three_coefficients);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.message() == "camera calibration: pinhole_radtan got 3 distortion coefficients; it takes 0, 4 (k1 k2 p1 "
-                         "p2) or 5 (k1 k2 p1 p2 k3)");
+    CHECK(r.message() ==
+          "camera calibration: pinhole_radtan got 3 distortion coefficients; it takes 0, 4 (k1 k2 p1 "
+          "p2) or 5 (k1 k2 p1 p2 k3)");
 
     auto fisheye_five = example_calibrations<KannalaBrandt>()[0];
     fisheye_five.distortion.push_back(0.0);
     r = CameraModel::create(fisheye_five);
     REQUIRE_FALSE(r.ok());
-    CHECK(r.message() == "camera calibration: kannala_brandt got 5 distortion coefficients; it takes 0 or 4 (k1 k2 "
-                         "k3 k4)");
+    CHECK(r.message() ==
+          "camera calibration: kannala_brandt got 5 distortion coefficients; it takes 0 or 4 (k1 k2 "
+          "k3 k4)");
 
     auto not_finite = base;
     not_finite.distortion[0] = std::nan("");

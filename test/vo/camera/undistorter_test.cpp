@@ -13,8 +13,8 @@
 
 using kuupvo::CameraCalibration;
 using kuupvo::CameraModelType;
-using kuupvo::vo::CameraModel;
 using kuupvo::test::imx219_like_fisheye;
+using kuupvo::vo::CameraModel;
 using kuupvo::vo::UndistortConfig;
 using kuupvo::vo::Undistorter;
 
@@ -250,7 +250,7 @@ TEST_CASE("undistort: wrong image sizes and configs are errors") {
     REQUIRE_FALSE(bad.ok());
     CHECK(bad.message().find("vo.undistort.width: -2 is not in [0, 16384]") != std::string::npos);
     CHECK(bad.message().find("vo.undistort.horizontal_fov_deg: must be 0") != std::string::npos);
-    auto fov_too_wide = kuupvo::config::read(nlohmann::json::parse(R"({"horizontal_fov_deg": 175})"),
-                                             UndistortConfig{}, "vo.undistort");
+    auto fov_too_wide = kuupvo::config::read(nlohmann::json::parse(R"({"horizontal_fov_deg": 175})"), UndistortConfig{},
+                                             "vo.undistort");
     CHECK_FALSE(fov_too_wide.ok());
 }

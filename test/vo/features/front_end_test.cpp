@@ -18,8 +18,8 @@
 #include "vo/features/front_end_factory.hpp"
 #include "vo/features/grid_bucketing.hpp"
 
-using kuupvo::vo::FeaturesConfig;
 using kuupvo::vo::Features;
+using kuupvo::vo::FeaturesConfig;
 using kuupvo::vo::FrontEndType;
 using kuupvo::vo::GridConfig;
 
@@ -146,8 +146,8 @@ TEST_CASE("features: ORB's own corners are cv::ORB's, bucketed, with the same or
                 ++same;
                 const cv::KeyPoint& their = theirs[static_cast<std::size_t>(found->second)];
                 worst_angle = std::max(worst_angle, std::abs(k.angle - their.angle));
-                same_descriptor += cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second),
-                                            cv::NORM_HAMMING) == 0;
+                same_descriptor +=
+                    cv::norm(ours.descriptors.row(i), their_descriptors.row(found->second), cv::NORM_HAMMING) == 0;
             }
             CHECK(same == static_cast<int>(theirs.size()));
             CHECK(same_descriptor == same);
@@ -416,14 +416,14 @@ TEST_CASE("features: surf and cuda_orb say why this build lacks them") {
 }
 
 TEST_CASE("features: the config is read strictly") {
-    auto r = kuupvo::config::read(nlohmann::json::parse(R"({"type": "freak", "grid": {"cols": 0}})"),
-                                  FeaturesConfig{}, "vo.features");
+    auto r = kuupvo::config::read(nlohmann::json::parse(R"({"type": "freak", "grid": {"cols": 0}})"), FeaturesConfig{},
+                                  "vo.features");
     REQUIRE_FALSE(r.ok());
     CHECK(r.message().find("vo.features.type: 'freak' is not one of: orb, sift, akaze, brisk, klt, surf, cuda_orb") !=
           std::string::npos);
     CHECK(r.message().find("vo.features.grid.cols: 0 is not in [1, 64]") != std::string::npos);
-    auto even = kuupvo::config::read(nlohmann::json::parse(R"({"klt": {"window_px": 20}})"), FeaturesConfig{},
-                                     "vo.features");
+    auto even =
+        kuupvo::config::read(nlohmann::json::parse(R"({"klt": {"window_px": 20}})"), FeaturesConfig{}, "vo.features");
     REQUIRE_FALSE(even.ok());
     CHECK(even.message() == "vo.features.klt.window_px: must be odd");
     auto ok = kuupvo::config::read(nlohmann::json::parse(R"({"type": "klt", "klt": {"corners": "shi_tomasi"}})"),

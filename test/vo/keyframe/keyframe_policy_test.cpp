@@ -130,7 +130,8 @@ TEST_CASE("keyframe policy: repeated matching failure is a firewall reset; one g
 
 TEST_CASE("keyframe config: read strictly with full paths, written back whole") {
     namespace cfg = kuupvo::config;
-    const auto bad = cfg::read(nlohmann::json::parse(R"({"max_track_length": 0})"), vo::KeyframeConfig{}, "vo.keyframe");
+    const auto bad =
+        cfg::read(nlohmann::json::parse(R"({"max_track_length": 0})"), vo::KeyframeConfig{}, "vo.keyframe");
     REQUIRE_FALSE(bad.ok());
     CHECK(bad.message() == "vo.keyframe.max_track_length: 0 is not in [1, 100000]");
     const auto good = cfg::read(nlohmann::json::parse(R"({"median_distance_px": 20})"), vo::KeyframeConfig{});
@@ -139,8 +140,9 @@ TEST_CASE("keyframe config: read strictly with full paths, written back whole") 
     CHECK(cfg::write(vo::KeyframeConfig{}).size() == 11);
 }
 
-TEST_CASE("keyframe policy: a frame with a measured translation and fewer pose inliers than below_inliers is a "
-          "keyframe (match_ratio); the track length keeps counting until the keyframe is made") {
+TEST_CASE(
+    "keyframe policy: a frame with a measured translation and fewer pose inliers than below_inliers is a "
+    "keyframe (match_ratio); the track length keeps counting until the keyframe is made") {
     vo::KeyframeConfig config;
     config.below_inliers = 100;
     vo::KeyframePolicy policy(config, false);
@@ -163,8 +165,9 @@ TEST_CASE("keyframe policy: a frame with a measured translation and fewer pose i
     CHECK_FALSE(off.decide(e).new_keyframe);
 }
 
-TEST_CASE("keyframe policy: below_peak_share applies only where the association's rules say, against the most "
-          "inliers since the last keyframe made") {
+TEST_CASE(
+    "keyframe policy: below_peak_share applies only where the association's rules say, against the most "
+    "inliers since the last keyframe made") {
     vo::KeyframeConfig config;
     config.below_inliers = 0;
     config.below_peak_share = 0.4;

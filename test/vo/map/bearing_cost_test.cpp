@@ -27,8 +27,9 @@ Evaluation evaluate(const TangentBearingResidual& residual, const Pose& T_c_w, c
 
 }  // namespace
 
-TEST_CASE("bearing cost: the residual is the tangent-plane offset in pixels, and its Jacobians match central "
-          "differences of a left camera update and of the point, near zero rotation and far from it") {
+TEST_CASE(
+    "bearing cost: the residual is the tangent-plane offset in pixels, and its Jacobians match central "
+    "differences of a left camera update and of the point, near zero rotation and far from it") {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     const double focal = 500;

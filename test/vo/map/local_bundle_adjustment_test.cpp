@@ -16,7 +16,7 @@ namespace vo = kuupvo::vo;
 namespace {
 
 struct Scene {
-    std::vector<Pose> T_w_c;          // truth
+    std::vector<Pose> T_w_c;  // truth
     std::vector<vo::KeyframeId> ids;
     std::vector<Eigen::Vector3d> points;
     std::vector<vo::PointId> point_ids;
@@ -34,7 +34,8 @@ Scene build(SyntheticViews& views, vo::Map& map, int outlier_observations) {
     }
     std::normal_distribution<double> jitter(0.0, 1.0);
     for (const auto& p : s.points) {
-        const Eigen::Vector3d noisy = p + 0.5 * Eigen::Vector3d(jitter(views.rng()), jitter(views.rng()), jitter(views.rng()));
+        const Eigen::Vector3d noisy =
+            p + 0.5 * Eigen::Vector3d(jitter(views.rng()), jitter(views.rng()), jitter(views.rng()));
         const vo::PointId id = map.add_point(noisy);
         s.point_ids.push_back(id);
         for (int k = 0; k < 5; ++k) {
@@ -46,8 +47,9 @@ Scene build(SyntheticViews& views, vo::Map& map, int outlier_observations) {
     for (int i = 0; i < outlier_observations; ++i)
         map.add_observation(s.point_ids[static_cast<std::size_t>(i)], s.ids[4], views.random_bearing(30.0));
     for (int k = 2; k < 5; ++k) {
-        const Pose wobble(Eigen::AngleAxisd(0.015, Eigen::Vector3d(jitter(views.rng()), 1, 0).normalized()).toRotationMatrix(),
-                          Eigen::Vector3d(0.05, -0.03, 0.05));
+        const Pose wobble(
+            Eigen::AngleAxisd(0.015, Eigen::Vector3d(jitter(views.rng()), 1, 0).normalized()).toRotationMatrix(),
+            Eigen::Vector3d(0.05, -0.03, 0.05));
         map.keyframe(s.ids[static_cast<std::size_t>(k)])->T_w_c = wobble * s.T_w_c[static_cast<std::size_t>(k)];
     }
     return s;
@@ -121,8 +123,8 @@ TEST_CASE("local BA: hold_window_scale keeps the window's scale when the fixed p
         const Scene s = build(views, map, 0);
         for (std::size_t k = 2; k < 5; ++k) map.keyframe(s.ids[k])->T_w_c = s.T_w_c[k];
         map.keyframe(s.ids[1])->T_w_c =
-            Pose(s.T_w_c[1].rotation(), s.T_w_c[0].translation() + 0.8 * (s.T_w_c[1].translation() -
-                                                                          s.T_w_c[0].translation()));
+            Pose(s.T_w_c[1].rotation(),
+                 s.T_w_c[0].translation() + 0.8 * (s.T_w_c[1].translation() - s.T_w_c[0].translation()));
         const double before = window_path_length(map, s);
         vo::BundleAdjustmentConfig config;
         config.hold_window_scale = hold;

@@ -6,7 +6,9 @@ using kuupvo::Pose;
 namespace vo = kuupvo::vo;
 
 namespace {
-Eigen::Vector3d bearing_of(const Pose& T_w_c, const Eigen::Vector3d& p_w) { return (T_w_c.inverse() * p_w).normalized(); }
+Eigen::Vector3d bearing_of(const Pose& T_w_c, const Eigen::Vector3d& p_w) {
+    return (T_w_c.inverse() * p_w).normalized();
+}
 }  // namespace
 
 TEST_CASE("triangulation: a point seen from two poses is recovered and passes the checks") {
@@ -31,7 +33,8 @@ TEST_CASE("triangulation: each check rejects what it is for") {
         CHECK(vo::triangulate(T_w_a, T_w_a, a, a, config, 500).check == vo::TriangulationCheck::parallel_rays);
     }
     SUBCASE("diverging rays, which meet behind the cameras") {
-        const Eigen::Vector3d left = Eigen::Vector3d(-0.1, 0, 1).normalized(), right = Eigen::Vector3d(0.1, 0, 1).normalized();
+        const Eigen::Vector3d left = Eigen::Vector3d(-0.1, 0, 1).normalized(),
+                              right = Eigen::Vector3d(0.1, 0, 1).normalized();
         CHECK(vo::triangulate(T_w_a, T_w_b, left, right, config, 500).check == vo::TriangulationCheck::behind_camera);
     }
     SUBCASE("a far point: too small a ray angle") {
@@ -62,8 +65,7 @@ TEST_CASE("inverse_depth_along: a point's inverse depth from two views, and wher
     CHECK(vo::angle_between(seen, T_w_c.inverse() * p_w) < 1e-9);
 
     SUBCASE("a pure rotation gives no depth: 0, a point at infinity") {
-        const Pose turned(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(),
-                          Eigen::Vector3d::Zero());
+        const Pose turned(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero());
         CHECK(vo::inverse_depth_along(turned, bearing_of(T_w_a, p_w), bearing_of(turned, p_w)) == 0.0);
     }
     SUBCASE("a point on the line of motion: its depth is not seen, 0") {
@@ -81,7 +83,8 @@ TEST_CASE("inverse_depth_along: a point's inverse depth from two views, and wher
 
 TEST_CASE("fit_rotation: recovers a rotation from two pairs and honours the selection") {
     const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-    const std::vector<Eigen::Vector3d> from{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+    const std::vector<Eigen::Vector3d> from{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                            Eigen::Vector3d::UnitZ()};
     std::vector<Eigen::Vector3d> to{R * from[0], R * from[1], -Eigen::Vector3d::UnitX()};
     CHECK((vo::fit_rotation(from, to, {1, 1, 0}) - R).norm() < 1e-12);
     CHECK((vo::fit_rotation(from, to, {}) - R).norm() > 0.1);

@@ -55,7 +55,8 @@ TEST_CASE("pnp: recovers a known pose under 30% outliers") {
 TEST_CASE("pnp: bearings beyond 90 degrees of a fisheye take part in the refinement") {
     SyntheticViews views(32);
     const auto points = views.box(600, {-10, -4, -6}, {10, 4, 15});
-    const Pose T_w_c(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.4, 0, 0.5));
+    const Pose T_w_c(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                     Eigen::Vector3d(0.4, 0, 0.5));
     const Observed o = observe(views, points, T_w_c, 100.0, 0.2);
     vo::PnpEstimator pnp(vo::PnpConfig{}, views.focal_px());
     vo::PnpResult result;
@@ -74,8 +75,10 @@ TEST_CASE("pnp: a prior pose is refined to the true pose") {
     const auto points = views.box(200, {-6, -3, 2}, {6, 3, 15});
     const Pose T_w_c(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.2, 0.0, 0.4));
     const Observed o = observe(views, points, T_w_c, 60.0, 0.1);
-    const Pose prior = (Pose(Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix(),
-                             Eigen::Vector3d(0.05, 0.0, -0.05)) * T_w_c).inverse();
+    const Pose prior =
+        (Pose(Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.05, 0.0, -0.05)) *
+         T_w_c)
+            .inverse();
     vo::PnpEstimator pnp(vo::PnpConfig{}, views.focal_px());
     vo::PnpResult result;
     REQUIRE(pnp.estimate(o.points_w, o.bearings, &prior, result));
@@ -88,8 +91,10 @@ TEST_CASE("pnp: a prediction that nearly every pair agrees with is taken without
     const Pose T_w_c(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.3, 0, 0.6));
     const Observed o = observe(views, points, T_w_c, 60.0, 0.02);
     // A prediction one frame's motion off (1 degree, 3 cm).
-    const Pose near = (Pose(Eigen::AngleAxisd(0.017, Eigen::Vector3d::UnitX()).toRotationMatrix(),
-                            Eigen::Vector3d(0.03, 0.0, 0.0)) * T_w_c).inverse();
+    const Pose near =
+        (Pose(Eigen::AngleAxisd(0.017, Eigen::Vector3d::UnitX()).toRotationMatrix(), Eigen::Vector3d(0.03, 0.0, 0.0)) *
+         T_w_c)
+            .inverse();
     vo::PnpConfig config;
     vo::PnpResult result;
     SUBCASE("at the default share") {
@@ -116,8 +121,10 @@ TEST_CASE("pnp: a prediction far off after a jolt leaves the pose to RANSAC") {
     const auto points = views.box(300, {-6, -3, 2}, {6, 3, 15});
     const Pose T_w_c(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.2, 0.1, 0.5));
     const Observed o = observe(views, points, T_w_c, 60.0, 0.2);
-    const Pose jolted = (Pose(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
-                              Eigen::Vector3d(0.5, -0.3, 0.4)) * T_w_c).inverse();
+    const Pose jolted =
+        (Pose(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d(0.5, -0.3, 0.4)) *
+         T_w_c)
+            .inverse();
     vo::PnpEstimator pnp(vo::PnpConfig{}, views.focal_px());
     vo::PnpResult result;
     REQUIRE(pnp.estimate(o.points_w, o.bearings, &jolted, result));

@@ -12,7 +12,9 @@ namespace vo = kuupvo::vo;
 
 namespace {
 
-Eigen::Matrix3d yaw(double deg) { return Eigen::AngleAxisd(vo::deg_to_rad(deg), Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d yaw(double deg) {
+    return Eigen::AngleAxisd(vo::deg_to_rad(deg), Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
 
 struct Run {
     vo::TwoViewOutcome outcome;

@@ -135,8 +135,9 @@ TEST_CASE("visual odometry: the scale stage is the pipeline's last stage when vo
     CHECK_FALSE(out.scale_is_metric);
 }
 
-TEST_CASE("visual odometry: a deferred keyframe's adjustment runs once, in refine_map or before the next frame, "
-          "and its time counts in the frame's motion stage") {
+TEST_CASE(
+    "visual odometry: a deferred keyframe's adjustment runs once, in refine_map or before the next frame, "
+    "and its time counts in the frame's motion stage") {
     for (const vo::TrackingMode mode : kModes) {
         CAPTURE(mode_name(mode));
         Drive drive(short_square(kTurnStarts), config_for(mode));
@@ -189,8 +190,9 @@ TEST_CASE("visual odometry: a reset from outside counts, drops the map and conti
     }
 }
 
-TEST_CASE("visual odometry: feature tracks through an in-place turn: rotation-only poses make no keyframe and no "
-          "point, and the position holds") {
+TEST_CASE(
+    "visual odometry: feature tracks through an in-place turn: rotation-only poses make no keyframe and no "
+    "point, and the position holds") {
     // A pinhole of 70 degrees over the turning centre, turning at 40 deg/s: the map's points leave the view within
     // the turn, and the turn has no baseline to triangulate new ones.
     synth::SynthParams params = short_square(kTurnStarts + 40);

@@ -10,9 +10,9 @@
 
 using kuupvo::CameraCalibration;
 using kuupvo::CameraModelType;
-using kuupvo::vo::CameraModel;
 using kuupvo::test::fisheye_camera;
 using kuupvo::test::kitti_camera;
+using kuupvo::vo::CameraModel;
 using kuupvo::vo::PreprocessConfig;
 using kuupvo::vo::Preprocessor;
 using kuupvo::vo::UndistortConfig;

@@ -25,7 +25,7 @@ struct SimulatedRun {
     std::vector<test::SlipEpisode> true_slips, detected_slips;
     vo::MetricOdometry last;
     bool metric_at_end = false;
-    double longest_held_s = 0;        ///< the longest the scale went without a new measurement
+    double longest_held_s = 0;          ///< the longest the scale went without a new measurement
     double longest_held_driving_s = 0;  ///< the same, counted only at frames while the rover drives straight
 };
 
@@ -72,8 +72,9 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
         // Metres per VO unit: 0.1 at the start, drifting to 0.13 by the end.
         const double metres_per_unit = 0.1 * (1.0 + 0.3 * t / duration);
         const Pose step = previous_truth.inverse() * truth;
-        const bool turning = k > 0 && wheel_m[static_cast<std::size_t>(k)] == wheel_m[static_cast<std::size_t>(k - 1)]
-                             && step.rotation_angle() > vo::deg_to_rad(0.2);
+        const bool turning = k > 0 &&
+                             wheel_m[static_cast<std::size_t>(k)] == wheel_m[static_cast<std::size_t>(k - 1)] &&
+                             step.rotation_angle() > vo::deg_to_rad(0.2);
         const Eigen::Vector3d motion = truth.translation() - previous_truth.translation();
         previous_truth = truth;
         vo::Odometry odometry;
@@ -102,8 +103,8 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
             const Eigen::Vector2d left(-ahead.y(), ahead.x());
             for (int i = 0; i < 80; ++i) {
                 const double along = 0.7 + 3.3 * uniform(random), across = -2.0 + 4.0 * uniform(random);
-                const Eigen::Vector2d xy = Eigen::Vector2d(T_w_c.translation().x(), T_w_c.translation().y()) +
-                                           along * ahead + across * left;
+                const Eigen::Vector2d xy =
+                    Eigen::Vector2d(T_w_c.translation().x(), T_w_c.translation().y()) + along * ahead + across * left;
                 double z = seq.terrain().height(xy.x(), xy.y());
                 if (uniform(random) < 0.2) z += 0.05 + 0.25 * uniform(random);
                 Eigen::Vector3d p_c = T_c_w * Eigen::Vector3d(xy.x(), xy.y(), z);
@@ -136,13 +137,14 @@ double ate_share_of_path(const SimulatedRun& run, double* path = nullptr) {
 
 }  // namespace
 
-TEST_CASE("scale estimator: wheels and camera height on a simulated square drive: ATE (SE3) within 2 % of the "
-          "path, every slip episode found within 1 s, scale_is_metric") {
+TEST_CASE(
+    "scale estimator: wheels and camera height on a simulated square drive: ATE (SE3) within 2 % of the "
+    "path, every slip episode found within 1 s, scale_is_metric") {
     const SimulatedRun run = simulate(drive_params(1200), true);
     double path = 0;
     const double ate = ate_share_of_path(run, &path);
-    MESSAGE("wheels + height: ATE " << 100 * ate << " % of " << path << " m; scale " << run.last.metres_per_unit
-                                    << " (" << vo::scale_source_name(run.last.source) << ", sigma "
+    MESSAGE("wheels + height: ATE " << 100 * ate << " % of " << path << " m; scale " << run.last.metres_per_unit << " ("
+                                    << vo::scale_source_name(run.last.source) << ", sigma "
                                     << 100 * run.last.relative_sigma << " %); " << run.true_slips.size()
                                     << " slip episodes, " << run.detected_slips.size() << " detected");
     REQUIRE(path > 6.0);
@@ -155,8 +157,9 @@ TEST_CASE("scale estimator: wheels and camera height on a simulated square drive
     test::check_slips_found_within_1s(run.true_slips, run.detected_slips);
 }
 
-TEST_CASE("scale estimator: wheels and camera height on a simulated figure8 drive: ATE (SE3) within 2 % of the "
-          "path, slips within 1 s; the camera height alone within 4 %") {
+TEST_CASE(
+    "scale estimator: wheels and camera height on a simulated figure8 drive: ATE (SE3) within 2 % of the "
+    "path, slips within 1 s; the camera height alone within 4 %") {
     synth::SynthParams params = drive_params(1200);
     params.trajectory.type = synth::TrajectoryType::figure8;
     const SimulatedRun fused = simulate(params, true);
@@ -173,8 +176,9 @@ TEST_CASE("scale estimator: wheels and camera height on a simulated figure8 driv
     test::check_slips_found_within_1s(fused.true_slips, fused.detected_slips);
 }
 
-TEST_CASE("scale estimator: the camera height alone on a simulated square drive: ATE (SE3) within 4 % of the "
-          "path, no slip without wheels") {
+TEST_CASE(
+    "scale estimator: the camera height alone on a simulated square drive: ATE (SE3) within 4 % of the "
+    "path, no slip without wheels") {
     const SimulatedRun run = simulate(drive_params(1200), false);
     const double ate = ate_share_of_path(run);
     MESSAGE("height only: ATE " << 100 * ate << " % of the path; scale " << run.last.metres_per_unit << " (sigma "
@@ -185,8 +189,9 @@ TEST_CASE("scale estimator: the camera height alone on a simulated square drive:
     CHECK(run.detected_slips.empty());
 }
 
-TEST_CASE("scale estimator: the scale is held through the in-place turns, and measured again at every keyframe "
-          "once the rover drives on") {
+TEST_CASE(
+    "scale estimator: the scale is held through the in-place turns, and measured again at every keyframe "
+    "once the rover drives on") {
     const SimulatedRun run = simulate(drive_params(1200), false);
     // kuupvo-synth turns 90 degrees at 20 deg/s: 4.5 s without a keyframe.
     MESSAGE("longest held " << run.longest_held_s << " s, " << run.longest_held_driving_s << " s at keyframes");
@@ -226,8 +231,9 @@ vo::Odometry keyframe_over_ground(double t, const Eigen::Vector3d& vo_position, 
 
 }  // namespace
 
-TEST_CASE("scale estimator: a pose that has moved before the first scale is withheld, then goes out at that scale "
-          "with no jump; the origin goes out at once") {
+TEST_CASE(
+    "scale estimator: a pose that has moved before the first scale is withheld, then goes out at that scale "
+    "with no jump; the origin goes out at once") {
     vo::ScaleConfig config;
     config.wheels.enabled = false;
     vo::ScaleEstimator estimator(config);
@@ -257,8 +263,9 @@ TEST_CASE("scale estimator: a pose that has moved before the first scale is with
     CHECK(next.T_w_c.translation().z() == doctest::Approx(0.85).epsilon(1e-6));
 }
 
-TEST_CASE("scale estimator: with no measurement within vo.scale.first_scale_wait_s, poses go out in VO units, never "
-          "metric, and the first scale applies from then on; no slip while they wait") {
+TEST_CASE(
+    "scale estimator: with no measurement within vo.scale.first_scale_wait_s, poses go out in VO units, never "
+    "metric, and the first scale applies from then on; no slip while they wait") {
     vo::ScaleConfig config;
     config.wheels.enabled = false;  // the wheels' readings only feed the slip detector
     config.first_scale_wait_s = 1.0;
@@ -299,8 +306,9 @@ TEST_CASE("scale estimator: with vo.scale off, every pose goes out at once in VO
     CHECK(moved.T_w_c.translation().z() == 1.0);
 }
 
-TEST_CASE("scale estimator: the fusion window holds the newest vo.scale.fusion.window_keyframes measurements and "
-          "any younger than window_s") {
+TEST_CASE(
+    "scale estimator: the fusion window holds the newest vo.scale.fusion.window_keyframes measurements and "
+    "any younger than window_s") {
     vo::ScaleConfig config;
     config.wheels.enabled = false;
     config.fusion.window_keyframes = 10;

@@ -49,8 +49,9 @@ struct KltTracks {
 
 }  // namespace
 
-TEST_CASE("feature tracks: a track born in the last frame starts from its neighbours' flow, beyond the reach of "
-          "the search without a guess") {
+TEST_CASE(
+    "feature tracks: a track born in the last frame starts from its neighbours' flow, beyond the reach of "
+    "the search without a guess") {
     // 150 px per frame: more than the full pyramid search reaches (about 90 px with 11 px windows over 5 levels),
     // so only a guess finds a point again.
     constexpr int kShift = 150;
@@ -79,8 +80,9 @@ TEST_CASE("feature tracks: a track born in the last frame starts from its neighb
     // Frame 2, without predictions: the older tracks go on from their own flow, the newborn ones from their
     // neighbours'; without that they would have no guess at all.
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    REQUIRE(tracks.find(shifted_view(2, kShift), 1500,
-                        std::vector<cv::Point2f>(tracks.tracks().size(), cv::Point2f(nan, nan)))
+    REQUIRE(tracks
+                .find(shifted_view(2, kShift), 1500,
+                      std::vector<cv::Point2f>(tracks.tracks().size(), cv::Point2f(nan, nan)))
                 .ok());
     std::size_t newborn_continued = 0;
     for (const auto& t : tracks.tracks())
