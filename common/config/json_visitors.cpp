@@ -1,6 +1,7 @@
 #include "common/config/json_visitors.hpp"
 
 #include <algorithm>
+#include <optional>
 
 #include "common/text_file.hpp"
 
@@ -158,17 +159,56 @@ void JsonReader::finish() {
     }
 }
 
+namespace {
+/// "origin:line:column" of byte `at` of `text`, as an editor shows it.
+std::string position_in(const std::string& text, std::size_t at, const std::string& origin) {
+    at = std::min(at, text.size());
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+    const std::size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
+    const std::size_t column = at - (line_start == std::string::npos || at == 0 ? 0 : line_start + 1) + 1;
+    return origin + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+/// The first byte at which `text` nests arrays and objects deeper than `max_depth`, outside strings.
+std::optional<std::size_t> too_deep_at(const std::string& text, int max_depth) {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (escaped) {
+                escaped = false;
+            } else if (c == '\\') {
+                escaped = true;
+            } else if (c == '"') {
+                in_string = false;
+            }
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '{' || c == '[') {
+            if (++depth > max_depth) return i;
+        } else if (c == '}' || c == ']') {
+            --depth;
+        }
+    }
+    return std::nullopt;
+}
+}  // namespace
+
 Result<nlohmann::json> parse_text(const std::string& text, const std::string& origin) {
+    // kuupvo's configs nest a few levels deep. A document nested thousands deep is a damaged or hostile file, and
+    // nlohmann's destructor and dump() recurse once per level: it is refused before it is parsed.
+    if (const auto at = too_deep_at(text, kMaxJsonNesting)) {
+        return make_error(position_in(text, *at, origin) + ": not valid JSON: nested deeper than " +
+                          std::to_string(kMaxJsonNesting) + " levels");
+    }
     try {
         return nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
-        // Turn the byte offset into line:column, which is what an editor shows.
-        const std::size_t at = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-        const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
-        const std::size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
-        const std::size_t column = at - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
-        return make_error(origin + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                          ": not valid JSON: " + e.what());
+        return make_error(position_in(text, e.byte == 0 ? 0 : e.byte - 1, origin) + ": not valid JSON: " + e.what());
+    } catch (const nlohmann::json::exception& e) {
+        // A number that overflows a double (1e400) is out_of_range, and it carries no position.
+        return make_error(origin + ": not valid JSON: " + e.what());
     }
 }
 

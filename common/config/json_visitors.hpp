@@ -154,6 +154,9 @@ nlohmann::ordered_json write(const S& value) {
     return out;
 }
 
+/// Arrays and objects nested deeper than this are refused by parse_text().
+inline constexpr int kMaxJsonNesting = 64;
+
 /// Parses JSON text; the error names `origin` (a file name) and the line and column of a syntax error.
 Result<nlohmann::json> parse_text(const std::string& text, const std::string& origin);
 /// Reads and parses a JSON file.

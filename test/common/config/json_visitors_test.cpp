@@ -119,6 +119,31 @@ TEST_CASE("config: syntax errors give line and column") {
     CHECK_FALSE(cfg::parse_file("/nonexistent/kuupvo.json").ok());
 }
 
+TEST_CASE("config: a number that overflows a double is an error, not an abort") {
+    auto r = cfg::parse_text("{\"vo\": {\"ba\": {\"huber_px\": 1e400}}}", "big.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.message().rfind("big.json: not valid JSON: ", 0) == 0);
+    CHECK(r.message().find("1e400") != std::string::npos);
+    CHECK(cfg::parse_text("{\"x\": 1e300, \"y\": -1e-400}", "ok.json").ok());  // large and underflowing: fine
+}
+
+TEST_CASE("config: nesting deeper than kMaxJsonNesting is refused with its position; brackets in strings count not") {
+    const int deep = 100000;
+    const std::string nested = "{\"a\": " + std::string(deep, '[') + std::string(deep, ']') + "}";
+    auto r = cfg::parse_text(nested, "deep.json");
+    REQUIRE_FALSE(r.ok());
+    // The brace is level 1, so the 64th bracket, at column 6 + 64, is the first level too deep.
+    const std::string limit = std::to_string(cfg::kMaxJsonNesting);
+    CHECK(r.message() == "deep.json:1:" + std::to_string(6 + cfg::kMaxJsonNesting) +
+                             ": not valid JSON: nested deeper than " + limit + " levels");
+    const std::string at_limit = std::string(cfg::kMaxJsonNesting, '[') + std::string(cfg::kMaxJsonNesting, ']');
+    CHECK(cfg::parse_text(at_limit, "limit.json").ok());
+    const std::string in_string = "{\"a\": \"" + std::string(200, '[') + "\\\"{\"}";
+    auto quoted = cfg::parse_text(in_string, "quoted.json");
+    REQUIRE_MESSAGE(quoted.ok(), quoted.message());
+    CHECK((*quoted)["a"].get<std::string>() == std::string(200, '[') + "\"{");
+}
+
 TEST_CASE("config: camera calibration checks its distortion size per model") {
     auto ok = cfg::read(json::parse(R"({"model": "kannala_brandt", "distortion": [0.1, 0.01, 0, 0]})"),
                         kuupvo::CameraCalibration{}, "camera");
