@@ -12,7 +12,7 @@ namespace kuupvo::capture {
 
 class NewestBufferPicker {
 public:
-    /// Accounts one buffer taken from the device (`id`: the session's name for it). Returns the buffer that may be
+    /// Accounts one buffer taken from the device (`id`: the open device's name for it). Returns the buffer that may be
     /// handed back to the device now: this one when it is bad, else the previous newest, which it replaces.
     std::optional<std::uint64_t> offer(std::uint64_t id, std::uint32_t sequence, bool good,
                                        FrameSourceCounters& counters);

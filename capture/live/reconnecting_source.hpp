@@ -1,7 +1,7 @@
 #pragma once
 // The part every live camera shares: a session with the open device (V4L2 or libcamera), and around it the
 // recovery that keeps the daemon alive when the camera is missing at start, unplugged, or stops delivering.
-// A failed open or a session error closes the session and retries with backoff; the first frame after a loss is
+// A failed open or an error of the open camera closes it and retries with backoff; the first frame after a loss is
 // returned as NextFrame::frame_after_reconnect so the pipeline restarts tracking (firewall reset). The link counts
 // as streaming only once the open session has delivered a frame.
 #include <functional>
@@ -25,7 +25,7 @@ public:
 
     /// Waits at most `timeout_ms` for an image and fills frame.image (grey) and frame.capture_time
     /// (CLOCK_MONOTONIC). True with a frame, false when the wait ran out. Frames the device dropped and buffers it
-    /// flagged bad are added to `counters`. An error means the device is gone or broken; the session is then closed.
+    /// flagged bad are added to `counters`. An error means the device is gone or broken; it is then closed.
     virtual Result<bool> wait_frame(int timeout_ms, Frame& frame, FrameSourceCounters& counters) = 0;
 };
 
@@ -62,7 +62,7 @@ private:
     CameraLinkStatus status_{CameraLink::waiting, "not opened yet"};
     bool streamed_before_ = false;    // a frame came before: the first frame of a later session is a reconnection
     bool session_delivered_ = false;  // the open session has given a frame: the link is streaming
-    Timestamp last_frame_time_;       // when the session last gave a frame, or was opened
+    Timestamp last_frame_time_;       // when the open camera last gave a frame, or was opened
     FrameSourceCounters counters_;
 };
 

@@ -127,7 +127,7 @@ TEST_CASE("reconnecting source: a camera missing at start is retried with backof
     CHECK(source.counters().reconnects == 0);
 }
 
-TEST_CASE("reconnecting source: an error mid-run closes the session, retries, and flags the first frame back") {
+TEST_CASE("reconnecting source: an error mid-run closes the camera, retries, and flags the first frame back") {
     ScriptedCamera camera;
     const std::string gone = "/dev/video0: VIDIOC_DQBUF failed: No such device";
     camera.openings = {{"", {frame_event(), frame_event(2), error_event(gone)}},
