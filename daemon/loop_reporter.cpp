@@ -39,13 +39,13 @@ void LoopReporter::frame_processed(const vo::Odometry& odometry, const std::stri
     last_features_ = odometry.features;
     last_inliers_ = odometry.inliers;
     if (odometry.keyframe) last_keyframe_rule_ = std::string(vo::rule_name(odometry.keyframe_rule));
-    if (odometry.metric) note_scale(odometry, now);
+    if (odometry.metric) note_scale(odometry);
     period_.add(odometry.times);
     period_.add_latency_ms(latency_ms);
     if (!ready_sent_) send_ready("first frame processed: ready");
 }
 
-void LoopReporter::note_scale(const vo::Odometry& odometry, Timestamp) {
+void LoopReporter::note_scale(const vo::Odometry& odometry) {
     const vo::MetricOdometry& metric = *odometry.metric;
     last_scale_ = metric;
     if (metric.awaiting_scale) {

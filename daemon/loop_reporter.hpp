@@ -53,7 +53,7 @@ public:
 
 private:
     void publish_status(Timestamp now, DaemonState state);
-    void note_scale(const vo::Odometry& odometry, Timestamp now);
+    void note_scale(const vo::Odometry& odometry);
     void send_ready(const char* why);
 
     SystemdNotifier& notifier_;

@@ -253,7 +253,7 @@ void VisualOdometry::estimate(const Frame& frame) {
         return;
     }
     const Status associated = association_->associate();
-    odometry_.features = association_->features();
+    odometry_.features = association_->features();  // feature tracks count the tracks their matching continued
     odometry_.times[Stage::matching] = elapsed_ms(mark);
     if (!associated) {
         error_ = "matching frame " + std::to_string(frame.sequence) + ": " + associated.message();
