@@ -10,6 +10,7 @@ std::int8_t pose_state(vo::TrackingState state) {
         case vo::TrackingState::initialising: return kuupvo::pose_t::STATE_INITIALISING;
         case vo::TrackingState::tracking: return kuupvo::pose_t::STATE_TRACKING;
         case vo::TrackingState::lost: return kuupvo::pose_t::STATE_LOST;
+        case vo::TrackingState::orientation_only: return kuupvo::pose_t::STATE_ORIENTATION_ONLY;
     }
     return kuupvo::pose_t::STATE_LOST;
 }

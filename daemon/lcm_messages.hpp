@@ -32,6 +32,7 @@ enum class DaemonState : std::int8_t {
     lost = kuupvo::status_t::STATE_LOST,
     camera_lost = kuupvo::status_t::STATE_CAMERA_LOST,
     stopping = kuupvo::status_t::STATE_STOPPING,
+    orientation_only = kuupvo::status_t::STATE_ORIENTATION_ONLY,
 };
 
 }  // namespace kuupvo::daemon

@@ -12,6 +12,7 @@ DaemonState daemon_state(const std::optional<vo::TrackingState>& last_frame, cap
         case vo::TrackingState::initialising: return DaemonState::initialising;
         case vo::TrackingState::tracking: return DaemonState::tracking;
         case vo::TrackingState::lost: return DaemonState::lost;
+        case vo::TrackingState::orientation_only: return DaemonState::orientation_only;
     }
     return DaemonState::lost;
 }
@@ -69,13 +70,16 @@ std::string scale_text(const kuupvo::status_t& scale) {
 }  // namespace
 
 std::string status_line(const kuupvo::status_t& report, double fps) {
-    static constexpr const char* kStateNames[] = {"starting", "initialising", "tracking",
-                                                  "lost",     "camera lost",  "stopping"};
+    // Indexed by status_t's STATE_ values; a value from a newer sender reads as unknown rather than out of bounds.
+    static constexpr const char* kStateNames[] = {
+        "starting", "initialising", "tracking", "lost", "camera lost", "stopping", "orientation only (no map yet)"};
+    constexpr int kStateCount = static_cast<int>(sizeof kStateNames / sizeof kStateNames[0]);
+    const char* state = report.state >= 0 && report.state < kStateCount ? kStateNames[report.state] : "unknown";
     char line[256];
     std::snprintf(line, sizeof line,
                   "%s: %.1f fps; %lld captured = %lld processed + %lld dropped; %lld overruns of %.1f ms; "
                   "%.1f ms/frame, latency %.1f ms; shedding %d",
-                  kStateNames[report.state], fps, static_cast<long long>(report.frames_captured),
+                  state, fps, static_cast<long long>(report.frames_captured),
                   static_cast<long long>(report.frames_processed), static_cast<long long>(report.frames_dropped),
                   static_cast<long long>(report.overruns), static_cast<double>(report.loop_budget_ms),
                   static_cast<double>(report.total_ms), static_cast<double>(report.latency_mean_ms),

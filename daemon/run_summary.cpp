@@ -54,6 +54,7 @@ void RunSummary::add(const vo::Odometry& odometry) {
         case vo::TrackingState::tracking: ++tracked_; break;
         case vo::TrackingState::lost: ++lost_; break;
         case vo::TrackingState::initialising: ++initialising_; break;
+        case vo::TrackingState::orientation_only: ++orientation_only_; break;
     }
     if (out.has_pose) ++with_pose_;
     if (odometry.keyframe) {
@@ -95,6 +96,9 @@ std::string RunSummary::report() const {
     if (!rules.empty()) rules += ")";
     const std::string awaiting =
         awaiting_scale_ > 0 ? " (" + std::to_string(awaiting_scale_) + " tracked, awaiting the first scale)" : "";
+    const std::string oriented = orientation_only_ > 0 ? ", " + std::to_string(orientation_only_) +
+                                                             " orientation only (no map yet: translation not known)"
+                                                       : "";
     std::ostringstream out;
     char line[400];
     out << "kuupvod replay summary\n";
@@ -107,13 +111,13 @@ std::string RunSummary::report() const {
     out << line;
     std::snprintf(line, sizeof line,
                   "  frames            %llu processed, %llu unreadable images skipped\n"
-                  "  tracking          %llu tracked, %llu lost, %llu initialising%s; %llu with a pose (%.1f%%)\n"
+                  "  tracking          %llu tracked, %llu lost, %llu initialising%s%s; %llu with a pose (%.1f%%)\n"
                   "  keyframes         %llu%s\n"
                   "  firewall resets   %u\n",
                   static_cast<unsigned long long>(frames_),
                   static_cast<unsigned long long>(source_counters_.images_skipped),
                   static_cast<unsigned long long>(tracked_), static_cast<unsigned long long>(lost_),
-                  static_cast<unsigned long long>(initialising_), awaiting.c_str(),
+                  static_cast<unsigned long long>(initialising_), awaiting.c_str(), oriented.c_str(),
                   static_cast<unsigned long long>(with_pose_),
                   frames_ ? 100.0 * static_cast<double>(with_pose_) / static_cast<double>(frames_) : 0.0,
                   static_cast<unsigned long long>(keyframes_), rules.c_str(), resets_);
@@ -176,9 +180,13 @@ nlohmann::ordered_json RunSummary::to_json() const {
                  {"budget_ms", budget_ms_}};
     j["frames"] = frames_;
     j["images_skipped"] = source_counters_.images_skipped;
-    j["tracking"] = {{"tracked", tracked_},           {"lost", lost_},
-                     {"initialising", initialising_}, {"awaiting_scale", awaiting_scale_},
-                     {"with_pose", with_pose_},       {"keyframes", keyframes_},
+    j["tracking"] = {{"tracked", tracked_},
+                     {"lost", lost_},
+                     {"initialising", initialising_},
+                     {"awaiting_scale", awaiting_scale_},
+                     {"orientation_only", orientation_only_},
+                     {"with_pose", with_pose_},
+                     {"keyframes", keyframes_},
                      {"firewall_resets", resets_}};
     nlohmann::ordered_json rules = nlohmann::ordered_json::object();
     for (const auto& [rule, count] : keyframes_by_rule()) rules[rule] = count;

@@ -84,7 +84,8 @@ private:
     LoopCounters loop_;
     double budget_ms_ = 0;
     std::uint64_t frames_ = 0, tracked_ = 0, with_pose_ = 0, lost_ = 0, initialising_ = 0, keyframes_ = 0;
-    std::uint64_t awaiting_scale_ = 0;  ///< of the initialising frames, those tracked but awaiting the first scale
+    std::uint64_t orientation_only_ = 0;  ///< frames before the map with an orientation and no measured translation
+    std::uint64_t awaiting_scale_ = 0;    ///< of the initialising frames, those tracked but awaiting the first scale
     std::uint32_t resets_ = 0;
     std::array<std::uint64_t, vo::kKeyframeRuleCount> keyframes_by_rule_{};  ///< indexed by vo::KeyframeRule
     std::array<DurationStats, vo::kStageCount> stage_ms_;

@@ -12,6 +12,7 @@ std::string_view state_name(TrackingState state) {
         case TrackingState::initialising: return "initialising";
         case TrackingState::tracking: return "tracking";
         case TrackingState::lost: return "lost";
+        case TrackingState::orientation_only: return "orientation_only";
     }
     return "unknown";
 }

@@ -12,8 +12,10 @@
 //     (*pipeline)->refine_map();   // the new keyframe's bundle adjustment, after its pose is out; its time is
 //                                  // added to odo.times
 //
-// Poses are T_w_c: camera -> world, where the world is the camera frame of the first frame. After a firewall reset
-// the pose continues from the last good pose (no jump to the origin) and reset_counter increments. With vo.scale
+// Poses are T_w_c: camera -> world, where the world is the camera frame of the first frame, for the whole run. Until
+// the map initialises (parallax), each frame's orientation is estimated against the initialisation's reference
+// (state orientation_only); the map then starts from the reference's pose. After a firewall reset the pose continues
+// from the last good pose (no jump to the origin) and reset_counter increments. With vo.scale
 // on, the metric scale is the pipeline's last stage: Odometry::metric holds the metric pose, the scale and slip.
 #include <array>
 #include <cstdint>
@@ -38,9 +40,11 @@
 namespace kuupvo::vo {
 
 enum class TrackingState {
-    initialising,  ///< no pose yet: waiting for enough parallax to initialise the map
-    tracking,      ///< the pose was estimated from this frame
-    lost,          ///< this frame could not be tracked; the pose is the last good one, carried over
+    initialising,      ///< no pose yet: waiting for enough parallax to initialise the map
+    tracking,          ///< the pose was estimated from this frame
+    lost,              ///< this frame could not be tracked; the pose is the last good one, carried over
+    orientation_only,  ///< no map yet, but the orientation was estimated from this frame (a turn in place): the
+                       ///< position is the last known one, the translation since it is not yet known
 };
 
 std::string_view state_name(TrackingState state);
@@ -70,7 +74,7 @@ struct Odometry {
     Timestamp capture_time;
     std::uint64_t sequence = 0;
     TrackingState state = TrackingState::initialising;
-    bool has_pose = false;       ///< false while initialising (T_w_c is then the identity)
+    bool has_pose = false;       ///< false while initialising; orientation_only has one (its position is not measured)
     Pose T_w_c;                  ///< camera -> world [VO units]
     bool rotation_only = false;  ///< the motion since the keyframe had too little parallax: rotation estimated only
     bool keyframe = false;       ///< this frame became a keyframe

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include "daemon/lcm_messages.hpp"
+#include "daemon/loop_status.hpp"
 
 using namespace kuupvo;
 
@@ -39,6 +40,22 @@ TEST_CASE("lcm messages: a frame's pose in VO units, its state, reset counter an
     CHECK(pose.is_keyframe);
     CHECK(pose.inlier_count == 321);
     CHECK(pose.quality == 0.75f);
+}
+
+TEST_CASE("lcm messages: an orientation before the map goes out as STATE_ORIENTATION_ONLY, in VO_STATUS too") {
+    vo::Odometry odometry = tracked_frame();
+    odometry.state = vo::TrackingState::orientation_only;
+    odometry.rotation_only = true;
+    const kuupvo::pose_t pose = daemon::pose_message(odometry, Timestamp{});
+    CHECK(int{pose.tracking_state} == int{kuupvo::pose_t::STATE_ORIENTATION_ONLY});
+    CHECK(pose.orientation[0] == odometry.T_w_c.rotation().w());
+    CHECK(daemon::daemon_state(vo::TrackingState::orientation_only, capture::CameraLink::streaming) ==
+          daemon::DaemonState::orientation_only);
+    kuupvo::status_t status{};
+    status.state = static_cast<std::int8_t>(daemon::DaemonState::orientation_only);
+    CHECK(daemon::status_line(status, 20.0).rfind("orientation only (no map yet)", 0) == 0);
+    status.state = 99;  // from a newer sender
+    CHECK(daemon::status_line(status, 20.0).rfind("unknown", 0) == 0);
 }
 
 TEST_CASE("lcm messages: with the scale stage the metric pose goes out, initialising while it awaits a scale") {

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -170,6 +171,52 @@ TEST_CASE(
     CHECK(accuracy.coverage >= 0.98);
     CHECK(accuracy.ate_m <= 0.01 * accuracy.path_m);
     CHECK(accuracy.worst_turn_deg <= 2.0);
+}
+
+TEST_CASE(
+    "pipeline: a drive that starts with a 90 degree tank turn: the orientation from the first frame on, the map "
+    "once it drives, and every pose in the first frame's world") {
+    // Nothing to initialise from while the rover turns on the spot: each frame's orientation is estimated against
+    // the initialisation's reference (state orientation_only, the translation not yet known), and the map
+    // starts from the reference's pose once the drive gives parallax, so no later pose jumps by the turn.
+    synth::SynthParams params = slow_fisheye_square(200);
+    params.trajectory.start_turn_deg = 90;  // 4.5 s at 20 deg/s, then the square's first side
+    params.camera.mount_forward_m = 0;      // over the turning centre: the turn itself has no baseline
+    std::vector<vo::TrackingState> states;
+    const DriveResult result =
+        drive(params, vo::PipelineConfig{},
+              [&](const synth::Sequence&, int, const vo::Odometry& o) { states.push_back(o.state); });
+    const auto is_turning = [&](std::size_t k) {
+        return (result.reference_per_frame[k - 1].inverse() * result.reference_per_frame[k]).rotation_angle() >
+               vo::deg_to_rad(0.5);
+    };
+    std::size_t turn_end = 1;
+    while (turn_end < states.size() && is_turning(turn_end)) ++turn_end;
+    REQUIRE(turn_end >= 80);  // the tank turn's frames
+    int oriented_in_turn = 0, tracked_after = 0;
+    double worst_deg = 0, sum_sq_deg = 0;
+    for (std::size_t k = 0; k < states.size(); ++k) {
+        if (k < turn_end) oriented_in_turn += states[k] == vo::TrackingState::orientation_only;
+        if (k >= turn_end) tracked_after += states[k] == vo::TrackingState::tracking;
+        const auto& estimate = result.estimate_per_frame[k];
+        if (!estimate) continue;
+        // Orientation relative to the first frame, whose pose is the world's origin in both.
+        const Pose truth = result.reference_per_frame[0].inverse() * result.reference_per_frame[k];
+        const double error_deg = vo::rad_to_deg((truth.inverse() * *estimate).rotation_angle());
+        worst_deg = std::max(worst_deg, error_deg);
+        sum_sq_deg += error_deg * error_deg;
+    }
+    const int posed = static_cast<int>(std::count_if(result.estimate_per_frame.begin(), result.estimate_per_frame.end(),
+                                                     [](const std::optional<Pose>& p) { return p.has_value(); }));
+    const double rms_deg = std::sqrt(sum_sq_deg / std::max(1, posed));
+    MESSAGE("tank turn first: " << oriented_in_turn << " of " << turn_end << " turn frames oriented, " << tracked_after
+                                << " of " << states.size() - turn_end << " drive frames tracked, " << posed
+                                << " posed, orientation RMS " << rms_deg << " deg, worst " << worst_deg << " deg");
+    CHECK(oriented_in_turn >= static_cast<int>(turn_end) - 2);  // all but the first frame and one more
+    CHECK(tracked_after >= static_cast<int>(states.size() - turn_end) * 8 / 10);
+    CHECK(posed >= static_cast<int>(states.size()) * 95 / 100);
+    CHECK(rms_deg <= 2.0);
+    CHECK(worst_deg <= 4.0);
 }
 
 namespace {

@@ -145,17 +145,26 @@ TEST_CASE("pipeline: kitti-mini-straight in metres from the camera height alone 
     CHECK(std::abs(scale_error) <= 0.05);
 }
 
-TEST_CASE("pipeline: the static camera of euroc-v101-micro never initialises and invents no motion" *
-          doctest::skip(!test::has_data("euroc-v101-micro"))) {
+TEST_CASE(
+    "pipeline: the static camera of euroc-v101-micro never initialises, keeps its orientation and invents no "
+    "motion" *
+    doctest::skip(!test::has_data("euroc-v101-micro"))) {
     const Run run = run_dataset(test::data_path("euroc-v101-micro"), vo::PipelineConfig{});
     REQUIRE(run.frames == 95);
+    double worst_deg = 0;
     for (const auto& odometry : run.odometry) {
-        CHECK(odometry.state == vo::TrackingState::initialising);
+        // The first frame is the world's origin, by definition; every later one is oriented against it, with the
+        // translation not known.
+        CHECK(odometry.state == (odometry.sequence == run.odometry.front().sequence
+                                     ? vo::TrackingState::initialising
+                                     : vo::TrackingState::orientation_only));
+        CHECK_FALSE(odometry.keyframe);
         CHECK(odometry.T_w_c.translation().norm() == 0.0);
-        CHECK(odometry.T_w_c.rotation_angle() == 0.0);
+        worst_deg = std::max(worst_deg, odometry.T_w_c.rotation_angle() * 180.0 / M_PI);
     }
-    // Only the first frame has a pose: the world's origin, by definition.
-    CHECK(run.estimate.size() == 1);
+    MESSAGE("euroc-v101-micro: worst orientation " << worst_deg << " deg from the first frame");
+    CHECK(worst_deg <= 0.3);
+    CHECK(run.estimate.size() == run.frames);
 }
 
 TEST_CASE("pipeline: a firewall reset continues from the last good pose and counts" *

@@ -11,8 +11,18 @@ std::string_view align_mode_name(AlignMode mode) {
         case AlignMode::none: return "none";
         case AlignMode::se3: return "se3";
         case AlignMode::sim3: return "sim3";
+        case AlignMode::origin: return "origin";
     }
     return "?";
+}
+
+Result<Similarity> origin_alignment(const Trajectory& est, const Trajectory& ref) {
+    if (est.empty() || ref.empty()) return make_error("origin alignment needs at least one pose pair");
+    const Pose T_ref_est = ref.poses.front() * est.poses.front().inverse();
+    Similarity s;
+    s.R_ref_est = T_ref_est.rotation_matrix();
+    s.t_ref_est = T_ref_est.translation();
+    return s;
 }
 
 Pose Similarity::operator*(const Pose& T_est_b) const {

@@ -11,7 +11,9 @@
 
 namespace kuupvo::eval {
 
-enum class AlignMode { none, se3, sim3 };
+/// none; se3 and sim3: Umeyama over the paired positions; origin: the first estimate pose onto the first reference
+/// pose (evo's --align_origin), for paths too short or too straight for a least-squares fit (a turn in place).
+enum class AlignMode { none, se3, sim3, origin };
 
 std::string_view align_mode_name(AlignMode mode);
 
@@ -31,6 +33,10 @@ struct Similarity {
 /// `count` exceeds the number of points.
 Result<Similarity> umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& ref,
                            bool with_scale, std::size_t count = 0);
+
+/// The rigid transform that maps the estimate's first pose onto the reference's: T_ref_0 * T_est_0^-1. An error
+/// when either trajectory is empty.
+Result<Similarity> origin_alignment(const Trajectory& est, const Trajectory& ref);
 
 /// The estimate with every pose mapped through `transform`.
 Trajectory transformed(const Trajectory& est, const Similarity& transform);

@@ -37,8 +37,10 @@ Result<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const 
     report.ref_path_length_m = pair.ref.path_length();
 
     if (options.align != AlignMode::none) {
-        auto alignment =
-            umeyama(pair.est.positions(), pair.ref.positions(), options.align == AlignMode::sim3, options.align_first);
+        auto alignment = options.align == AlignMode::origin
+                             ? origin_alignment(pair.est, pair.ref)
+                             : umeyama(pair.est.positions(), pair.ref.positions(), options.align == AlignMode::sim3,
+                                       options.align_first);
         if (!alignment) return alignment.error();
         report.alignment = *alignment;
         pair.est = transformed(pair.est, report.alignment);

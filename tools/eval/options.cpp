@@ -54,8 +54,9 @@ input
 association
   --associate A          time | index (default: time when both have timestamps, else index)
   --max-diff S           largest time difference of a pair in seconds (default 0.01, as evo)
-alignment (applied before every metric; evo's -a is se3, -as is sim3)
-  --align M              none | se3 | sim3 (default none)
+alignment (applied before every metric; evo's -a is se3, -as is sim3, --align_origin is origin)
+  --align M              none | se3 | sim3 | origin (default none); origin maps the first estimate pose onto the
+                         first reference pose, for paths of a few centimetres (a turn in place)
   --align-first N        align on the first N pairs only (default: all)
 relative pose error
   --rpe-delta D          pair spacing (default 1)
@@ -139,8 +140,10 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
                 cl.eval.align = AlignMode::se3;
             else if (value == "sim3")
                 cl.eval.align = AlignMode::sim3;
+            else if (value == "origin")
+                cl.eval.align = AlignMode::origin;
             else
-                return make_error(log::str(flag, ": '", value, "' is not none, se3 or sim3"));
+                return make_error(log::str(flag, ": '", value, "' is not none, se3, sim3 or origin"));
         } else if (flag == "--align-first") {
             status = parse_value(flag, value, cl.eval.align_first);
             if (status && cl.eval.align_first < 3) status = make_error(flag + ": needs at least 3 pairs");

@@ -11,6 +11,7 @@ const char* tracking_name(std::int8_t state) {
         case kuupvo::pose_t::STATE_INITIALISING: return "initialising";
         case kuupvo::pose_t::STATE_TRACKING: return "tracking";
         case kuupvo::pose_t::STATE_LOST: return "lost";
+        case kuupvo::pose_t::STATE_ORIENTATION_ONLY: return "orientation_only";
         default: return "unknown";
     }
 }

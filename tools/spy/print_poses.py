@@ -30,7 +30,8 @@ try:
 except ImportError:
     sys.exit("print_poses.py: the generated kuupvo types are missing: run 'make' or set PYTHONPATH")
 
-STATES = {pose_t.STATE_INITIALISING: "initialising", pose_t.STATE_TRACKING: "tracking", pose_t.STATE_LOST: "lost"}
+STATES = {pose_t.STATE_INITIALISING: "initialising", pose_t.STATE_TRACKING: "tracking", pose_t.STATE_LOST: "lost",
+          pose_t.STATE_ORIENTATION_ONLY: "orientation_only"}
 SCALE_SOURCES = {status_t.SCALE_SOURCE_NONE: "none", status_t.SCALE_SOURCE_CAMERA_HEIGHT: "camera height",
                  status_t.SCALE_SOURCE_WHEELS: "wheels", status_t.SCALE_SOURCE_FUSED: "fused"}
 

@@ -48,6 +48,8 @@ Result<Drive> Drive::plan(const TrajectoryParams& params, double duration_s, std
     const double v = params.speed_mps;
     const double turn = params.turn_rate_deg_s * kPi / 180.0;
     Rng rng(seed, kRandomDriveStream);
+    if (params.start_turn_deg != 0)
+        t.add(0, std::copysign(turn, params.start_turn_deg), std::abs(params.start_turn_deg) * kPi / 180.0 / turn);
     while (t.end_s_ < duration_s || t.segments_.empty()) {
         switch (params.type) {
             case TrajectoryType::straight: t.add(v, 0, duration_s); break;

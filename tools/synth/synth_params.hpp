@@ -105,6 +105,9 @@ struct TrajectoryParams {
     double radius_m = 1.5;        ///< figure8: radius of each loop [m], [0.2, 100]
     double wheelbase_m = 0.5;     ///< distance between front and rear wheels [m] (sets the tilt), [0.05, 5]
     double track_m = 0.45;        ///< distance between left and right wheels [m], [0.05, 5]
+    /// A turn in place at the start, before the trajectory (the rover's tank turn before it drives off: nothing to
+    /// initialise a map from) [deg], positive to the left, [-360, 360]; 0: none.
+    double start_turn_deg = 0;
 };
 
 template <class V>
@@ -116,6 +119,7 @@ void describe(V& v, TrajectoryParams& c) {
     v.field("radius_m", c.radius_m, config::Range<double>{0.2, 100});
     v.field("wheelbase_m", c.wheelbase_m, config::Range<double>{0.05, 5});
     v.field("track_m", c.track_m, config::Range<double>{0.05, 5});
+    v.field("start_turn_deg", c.start_turn_deg, config::Range<double>{-360, 360});
 }
 
 struct SensorParams {

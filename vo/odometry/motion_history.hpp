@@ -15,6 +15,12 @@ public:
     /// A pose was estimated for frame `sequence`. `measured_translation` is false for a rotation-only estimate,
     /// whose zero translation must not lower the recent speed.
     void accept(const Pose& T_w_c, std::uint64_t sequence, bool measured_translation = true);
+    /// A pose without a measured translation before the map exists (the orientation of a turn in place): it is
+    /// the last good pose from now on, and neither the velocity nor the recent speed takes a step from it.
+    void hold(const Pose& T_w_c, std::uint64_t sequence) {
+        last_good_T_w_c_ = T_w_c;
+        last_good_sequence_ = sequence;
+    }
     /// The bundle adjustment moved the newest pose.
     void correct(const Pose& T_w_c) { last_good_T_w_c_ = T_w_c; }
     /// Constant velocity from the last good pose over the frames since (more than one after lost frames).

@@ -79,18 +79,24 @@ void VisualOdometry::start_initialisation() {
 void VisualOdometry::try_initialise() {
     const BearingPairs pairs = association_->initialisation_pairs();
     odometry_.matches = static_cast<int>(pairs.reference.size());
-    if (odometry_.matches < config_.motion.init.min_matches) {
-        // The view has changed too much since the reference: initialise from this frame instead.
+    const int min_matches = config_.motion.init.min_matches;
+    if (odometry_.matches < min_matches) {
+        // The view has changed too much since the reference: initialise from this frame instead, turned as far as
+        // the pairs that are left still show.
         error_ = "initialising: " + std::to_string(odometry_.matches) +
-                 " correspondences to the reference, fewer "
-                 "than " +
-                 std::to_string(config_.motion.init.min_matches) + "; this frame becomes the reference";
+                 " correspondences to the reference, fewer than " + std::to_string(min_matches) +
+                 "; this frame becomes the reference";
+        estimate_orientation(pairs);
         start_initialisation();
         return;
     }
     const TwoViewOutcome outcome = initializer_.initialise(pairs.reference, pairs.current, two_view_);
     if (outcome != TwoViewOutcome::initialised) {
         error_ = "initialising: " + std::string(outcome_name(outcome));
+        // Once fewer than twice the pairs an initialisation needs are left, this oriented frame takes the
+        // reference's place: a long turn in place keeps enough pairs for its orientation and for the
+        // initialisation after it. Until then the reference stays, so a slow translation gathers its parallax.
+        if (estimate_orientation(pairs) && odometry_.matches < 2 * min_matches) start_initialisation();
         return;
     }
     // The two-view baseline has unit length; after a reset the recent speed keeps the scale of the trajectory.
@@ -99,6 +105,8 @@ void VisualOdometry::try_initialise() {
     const double scale = motion_.baseline_over(frames);
     const Pose T_cur_ref(two_view_.T_cur_ref.rotation(), two_view_.T_cur_ref.translation() * scale);
     const Pose T_w_cur = T_w_ref * T_cur_ref.inverse();
+    // The motion model steps from the reference, as the two views do.
+    motion_.hold(T_w_ref, init_reference_->sequence);
 
     const KeyframeId reference = map_.add_keyframe(T_w_ref);
     const KeyframeId current = map_.add_keyframe(T_w_cur);
@@ -124,6 +132,24 @@ void VisualOdometry::try_initialise() {
     policy_.reset();
     association_->initialisation_done();
     error_.clear();
+}
+
+bool VisualOdometry::estimate_orientation(const BearingPairs& pairs) {
+    rotation_.estimate(pairs.reference, pairs.current, init_rotation_);
+    // A view that translates has no orientation-only pose: its position would be wrong by the translation.
+    if (!rotation_.is_rotation_only(init_rotation_) || init_rotation_.inliers < config_.motion.pnp.min_inliers)
+        return false;
+    const Pose& T_w_ref = init_reference_->T_w_c;
+    const Pose T_cur_ref(init_rotation_.R_cur_ref, Eigen::Vector3d::Zero());
+    const Pose T_w_cur = T_w_ref * T_cur_ref.inverse();
+    motion_.hold(T_w_cur, sequence_);
+    association_->pose_accepted(T_w_cur);
+    odometry_.T_w_c = T_w_cur;
+    odometry_.has_pose = true;
+    odometry_.rotation_only = true;
+    odometry_.inliers = init_rotation_.inliers;
+    odometry_.state = TrackingState::orientation_only;
+    return true;
 }
 
 bool VisualOdometry::estimate_pose(const Pose& predicted_T_w_c) {

@@ -5,7 +5,9 @@
 // scheduling, firewall resets, the load level and the metric scale (vo/scale/). An Association
 // (vo/odometry/association.hpp) supplies what differs between keyframe matching and feature tracks.
 //
-// A firewall reset drops the map and initialises again from the last good pose, at the recent speed as the scale.
+// Until the map initialises, the orientation is estimated against the initialisation's reference frame, which a
+// turn in place renews; the world frame stays the first frame's. A firewall reset drops the map and initialises
+// again from the last good pose, at the recent speed as the scale.
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,6 +49,9 @@ private:
     void estimate(const Frame& frame);
     void start_initialisation();
     void try_initialise();
+    /// Before the map: this frame's orientation from its pairs with the initialisation's reference, its position
+    /// the reference's (state orientation_only). False, and no pose, when the pairs show no rotation.
+    bool estimate_orientation(const BearingPairs& pairs);
     void track(const Pose& predicted_T_w_c);
     /// Whether PnP or the rotation-only path gave the frame a pose.
     bool estimate_pose(const Pose& predicted_T_w_c);
@@ -88,6 +93,7 @@ private:
     std::optional<InitialisationReference> init_reference_;
     std::uint64_t sequence_ = 0;  ///< of the frame in work
     TwoViewResult two_view_;
+    RotationEstimate init_rotation_;
     PnpResult pnp_result_;
     std::uint32_t resets_ = 0;
     bool defer_map_refinement_ = false;

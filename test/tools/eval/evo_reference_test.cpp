@@ -155,3 +155,32 @@ TEST_CASE("eval: evo's older stored RPE over 10 m differs only by the first pair
     CHECK(old.max == doctest::Approx(1.27220908).epsilon(1e-5));
     CHECK(old.median == doctest::Approx(0.13848433).epsilon(1e-5));
 }
+
+TEST_CASE("eval: origin alignment gives evo 1.38.1's --align_origin figures on freiburg1_xyz" *
+          doctest::skip(!test::has_data("evo-testdata"))) {
+    // evo_ape tum freiburg1_xyz-groundtruth.txt freiburg1_xyz-rgbdslam.txt --align_origin (and -r angle_deg), run
+    // with evo 1.38.1: translation rmse 0.019368 m, max 0.042177 m; rotation rmse 0.691019 deg, max 1.758755 deg.
+    const std::string dir = test::data_path("evo-testdata") + "/";
+    const auto ref = read_tum(dir + "freiburg1_xyz-groundtruth.txt");
+    const auto est = read_tum(dir + "freiburg1_xyz-rgbdslam.txt");
+    REQUIRE(ref.ok());
+    REQUIRE(est.ok());
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::origin;
+    const auto report = eval::evaluate(*ref, *est, options);
+    REQUIRE(report.ok());
+    CHECK(report->ape_translation_m.rmse == doctest::Approx(0.019368).epsilon(1e-4));
+    CHECK(report->ape_translation_m.max == doctest::Approx(0.042177).epsilon(1e-4));
+    CHECK(report->ape_rotation_deg.rmse == doctest::Approx(0.691019).epsilon(1e-4));
+    CHECK(report->ape_rotation_deg.max == doctest::Approx(1.758755).epsilon(1e-4));
+    // The first paired pose is mapped exactly onto the reference's.
+    CHECK(report->ape_translation_m.min == doctest::Approx(0.0).epsilon(1e-12));
+}
+
+TEST_CASE("eval: origin alignment of an empty estimate is an error") {
+    Trajectory ref;
+    ref.poses.push_back(Pose());
+    ref.stamps.push_back(Timestamp{0});
+    CHECK_FALSE(eval::origin_alignment(Trajectory{}, ref).ok());
+    CHECK(eval::origin_alignment(ref, ref).ok());
+}

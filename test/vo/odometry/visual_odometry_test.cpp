@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tools/synth/sequence.hpp"
+#include "vo/motion/bearing_geometry.hpp"
 #include "vo/pipeline.hpp"
 
 using namespace kuupvo;
@@ -77,7 +78,9 @@ const char* mode_name(vo::TrackingMode mode) {
 
 }  // namespace
 
-TEST_CASE("visual odometry: the first frame is the origin, a still camera never initialises and invents no motion") {
+TEST_CASE(
+    "visual odometry: the first frame is the origin; a still camera never initialises, keeps its orientation and "
+    "invents no motion") {
     for (const vo::TrackingMode mode : kModes) {
         CAPTURE(mode_name(mode));
         Drive drive(short_square(4), config_for(mode));
@@ -87,9 +90,11 @@ TEST_CASE("visual odometry: the first frame is the origin, a still camera never 
             f.sequence = static_cast<std::uint64_t>(i);
             f.capture_time = Timestamp::from_seconds(0.05 * i);
             const vo::Odometry& odometry = drive.pipeline->process(f);
-            CHECK(odometry.state == vo::TrackingState::initialising);
-            CHECK(odometry.has_pose == (i == 0));
+            // After the first frame, the orientation is estimated (no turn) and the translation is not known.
+            CHECK(odometry.state == (i == 0 ? vo::TrackingState::initialising : vo::TrackingState::orientation_only));
+            CHECK(odometry.has_pose);
             CHECK(odometry.T_w_c.translation().norm() == 0.0);
+            CHECK(odometry.T_w_c.rotation_angle() <= vo::deg_to_rad(0.05));
             CHECK_FALSE(odometry.keyframe);
             CHECK(odometry.features > 0);
         }
@@ -206,7 +211,8 @@ TEST_CASE(
     for (int i = 0; i < kTurnStarts + 40; ++i) {
         const vo::Odometry& odometry = drive.process(i);
         if (odometry.keyframe) since_keyframe.reset();
-        if (!odometry.rotation_only) continue;
+        // Rotation-only poses with a map; before it (the drive's first centimetres) they are orientation_only.
+        if (!odometry.rotation_only || odometry.state == vo::TrackingState::orientation_only) continue;
         ++rotation_only;
         CHECK_FALSE(odometry.keyframe);
         CHECK(odometry.state == vo::TrackingState::tracking);
