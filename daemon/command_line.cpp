@@ -4,7 +4,7 @@ namespace kuupvo::daemon {
 
 const char* usage() {
     return "usage: kuupvod [--config FILE] [--print-config] [--lcm-url URL] [--summary-json OUT]\n"
-           "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime] [--trajectory OUT]\n"
+           "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime | --as-recorded] [--trajectory OUT]\n"
            "               [--trajectory-format tum|kitti] [--lcm-url URL] [--summary-json OUT] [--no-progress]\n"
            "\n"
            "  Without --replay it runs the camera of the config's capture block (capture.kind v4l2 or libcamera)\n"
@@ -18,6 +18,9 @@ const char* usage() {
            "  --pace fast|realtime       fast: every frame, each as soon as the last is done (default);\n"
            "                             realtime: frames at the dataset's timestamps, and the VO loop drops\n"
            "                             those it has no time for, as on the rover\n"
+           "  --as-recorded              PATH is a kuupvo-record recording: process exactly the frames the live\n"
+           "                             daemon processed, with its load levels, resets and wheel readings and the\n"
+           "                             recording's vo and camera blocks, for the live poses bit for bit\n"
            "  --trajectory OUT           write the estimated trajectory T_w_c (TUM: only frames with a pose;\n"
            "                             KITTI: one line per frame, the last pose carried over where none)\n"
            "  --trajectory-format F      tum (default) or kitti\n"
@@ -42,6 +45,8 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             out.help = true;
         } else if (arg == "--print-config") {
             out.print_config = true;
+        } else if (arg == "--as-recorded") {
+            out.as_recorded = true;
         } else if (arg == "--no-progress") {
             out.progress = false;
         } else if (arg == "--lcm-url") {
@@ -79,6 +84,9 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
     }
     if (!out.trajectory_file.empty() && out.replay_path.empty())
         return make_error("--trajectory needs --replay (live trajectories go out on LCM)");
+    if (out.as_recorded && out.replay_path.empty()) return make_error("--as-recorded needs --replay RECORDING");
+    if (out.as_recorded && pace_given)
+        return make_error("--as-recorded replays every frame the live daemon processed: --pace does not apply");
     if (out.replay_path.empty()) {
         if (pace_given) return make_error("--pace needs --replay (a camera delivers frames at its own pace)");
         out.pace = Pace::live;

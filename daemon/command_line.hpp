@@ -26,6 +26,9 @@ struct CommandLine {
     std::string summary_json_file;  ///< where to write the run summary as JSON at the end; empty: none
     std::string lcm_url;            ///< overrides lcm.url; empty: the config's
     bool progress = true;           ///< a progress bar when stderr is a terminal
+    /// --as-recorded: replay a kuupvo-record recording exactly as the live daemon ran it (its frames, inputs and
+    /// vo/camera config), at fast pace.
+    bool as_recorded = false;
 };
 
 /// Parses argv; an error names the bad argument and what was expected.

@@ -7,6 +7,7 @@
 
 #include "capture/live/open_live_source.hpp"
 #include "capture/replay/open_replay.hpp"
+#include "common/config/json_visitors.hpp"
 #include "common/log.hpp"
 #include "common/progress_bar.hpp"
 #include "daemon/capture_thread.hpp"
@@ -23,6 +24,8 @@ namespace {
 constexpr const char* kLog = "kuupvod";
 /// Longest the loop waits for a frame before it looks at signals, the status period and the watchdog again.
 constexpr std::chrono::milliseconds kIdleWait{20};
+/// How often the effective config goes out again, for a recorder started after the daemon.
+constexpr double kConfigRepeatS = 5.0;
 /// A ring whose writer has shown no sign of life for this long is free to take over.
 constexpr std::int64_t kRingWriterTimeoutNs = 1'000'000'000;
 
@@ -116,11 +119,38 @@ Result<std::unique_ptr<Kuupvod>> Kuupvod::create(KuupvodConfig config, const Com
     return daemon;
 }
 
-Status Kuupvod::open_source() {
-    auto source = command_line_.replay_path.empty() ? open_camera(config_)
-                                                    : capture::open_replay(command_line_.replay_path, config_.replay);
+Status Kuupvod::open_as_recorded() {
+    const std::string& recording = command_line_.replay_path;
+    const std::string config_file = recording + "/" + kRecordingConfig;
+    auto recorded = load_config(config_file);
+    if (!recorded) return make_error("--as-recorded: " + recorded.message());
+    // What shapes the poses comes from the recording; where this run publishes and its ring stay this run's.
+    config_.vo = recorded->vo;
+    config_.camera = recorded->camera;
+    config_.loop.threads = recorded->loop.threads;
+    auto inputs = RecordedFrameInputs::read(recording + "/" + kRecordingLcmLog, recorded->lcm.channels.frame_inputs);
+    if (!inputs) return make_error("--as-recorded: " + inputs.message());
+    recorded_inputs_ = inputs->frames();
+    auto source = capture::open_replay(recording, config_.replay);
     if (!source) return source.error();
-    source_ = std::move(*source);
+    source_ = std::make_unique<AsRecordedSource>(std::move(*source), recorded_inputs_);
+    log::info(kLog, log::str("as recorded: ", recorded_inputs_.size(),
+                             " frames processed live, with the vo and "
+                             "camera blocks of ",
+                             config_file));
+    return {};
+}
+
+Status Kuupvod::open_source() {
+    if (command_line_.as_recorded) {
+        if (auto opened = open_as_recorded(); !opened) return opened;
+    } else {
+        auto source = command_line_.replay_path.empty()
+                          ? open_camera(config_)
+                          : capture::open_replay(command_line_.replay_path, config_.replay);
+        if (!source) return source.error();
+        source_ = std::move(*source);
+    }
     calibration_ = config_.camera;
     if (auto own = source_->calibration()) {
         calibration_ = *own;
@@ -135,7 +165,7 @@ Status Kuupvod::open_source() {
     pipeline_ = std::move(*pipeline);
     // Where frames come at their own pace, a keyframe's bundle adjustment waits until its pose is out; at fast pace
     // nothing waits for a pose, and the keyframe's pose and points are then the adjusted ones.
-    pipeline_->defer_map_refinement(command_line_.pace != Pace::fast);
+    pipeline_->defer_map_refinement(command_line_.pace != Pace::fast || command_line_.as_recorded);
     return {};
 }
 
@@ -170,7 +200,9 @@ Status Kuupvod::open_outputs() {
     if (!reader) return reader.error();
     ring_reader_ = std::move(*reader);
 
-    if (config_.vo.scale.enabled) {
+    if (config_.vo.scale.enabled && command_line_.as_recorded) {
+        log::info(kLog, "metric scale with the wheel readings the live daemon had, frame by frame");
+    } else if (config_.vo.scale.enabled) {
         auto feed = WheelFeed::open(config_.wheel_odometry, command_line_.replay_path, lcm_.get(),
                                     config_.lcm.channels.wheel_odometry);
         if (!feed) return feed.error();
@@ -180,6 +212,18 @@ Status Kuupvod::open_outputs() {
                             (wheels_ ? " and wheel odometry from " + wheels_->name() : " alone: no wheel odometry"));
     }
     return {};
+}
+
+void Kuupvod::publish_config() {
+    if (!lcm_) return;
+    kuupvo::config_t message;
+    message.publish_time_us = clock_.now().microseconds();
+    message.ring_generation = static_cast<std::int64_t>(ring_writer_->generation());
+    message.config_json = config_to_json(config_).dump(2);
+    nlohmann::ordered_json camera;
+    camera["camera"] = config::write(calibration_);
+    message.camera_json = camera.dump(2);
+    if (auto sent = lcm_->publish_config(message); !sent) log::warn(kLog, sent.message());
 }
 
 RunResults Kuupvod::run() {
@@ -194,7 +238,8 @@ RunResults Kuupvod::run() {
                 VoLoopSinks{lcm_.get(), results.trajectory, results.summary, reporter}, clock_,
                 VoLoopOptions{wheels_.get(), config_.vo.scale.slip.window_s,
                               command_line_.pace == Pace::live ? LatencyOrigin::capture_time
-                                                               : LatencyOrigin::ring_write});
+                                                               : LatencyOrigin::ring_write,
+                              command_line_.as_recorded ? &recorded_inputs_ : nullptr});
     static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
     log::info(kLog,
               log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)], " through the frame ring ",
@@ -206,10 +251,16 @@ RunResults Kuupvod::run() {
     const Timestamp loop_started = clock_.now();
     const double cpu_seconds_at_start = process_cpu_seconds();
     CaptureThread capture(std::move(source_), *ring_writer_, handoff, command_line_.pace, clock_);
+    publish_config();
+    Timestamp config_published = clock_.now();
     while (true) {
         const SignalRequests signals = take_pending_signals();
         if (signals.statistics) log::info(kLog, reporter.statistics(clock_.now()));
         if (signals.reload) reload_config(command_line_, config_, loop, reporter);
+        if (signals.reload || seconds_between(clock_.now(), config_published) >= kConfigRepeatS) {
+            publish_config();
+            config_published = clock_.now();
+        }
         if (signals.stop) {
             log::info(kLog, std::string(signals.stop_signal == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping");
             break;

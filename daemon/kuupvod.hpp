@@ -17,6 +17,7 @@
 #include "common/result.hpp"
 #include "daemon/command_line.hpp"
 #include "daemon/frame_budget.hpp"
+#include "daemon/frame_inputs.hpp"
 #include "daemon/kuupvod_config.hpp"
 #include "daemon/run_summary.hpp"
 #include "daemon/trajectory_recorder.hpp"
@@ -48,7 +49,11 @@ private:
     Kuupvod(KuupvodConfig config, CommandLine command_line, Clock& clock)
         : config_(std::move(config)), command_line_(std::move(command_line)), clock_(clock) {}
     Status open_source();
+    /// --as-recorded: the recording's vo and camera blocks and its frames as the live daemon processed them.
+    Status open_as_recorded();
     Status open_outputs();
+    /// kuupvo.config_t: the effective config and the calibration in use.
+    void publish_config();
 
     KuupvodConfig config_;
     CommandLine command_line_;
@@ -61,6 +66,7 @@ private:
     std::unique_ptr<ipc::FrameRingWriter> ring_writer_;
     std::unique_ptr<ipc::FrameRingReader> ring_reader_;
     std::unique_ptr<WheelFeed> wheels_;
+    std::vector<FrameInputs> recorded_inputs_;  ///< --as-recorded only
 };
 
 }  // namespace kuupvo::daemon

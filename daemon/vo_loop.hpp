@@ -2,7 +2,8 @@
 // The VO loop of kuupvod (DESIGN.md: the budgeted loop). It always takes the newest frame from the frame ring; the
 // frames between that one and the one before were dropped, and FrameBudget counts them. Each taken frame gets the
 // wheel readings up to its time, goes through the pipeline within the loop's budget (overruns counted, load shed
-// when configured), into the trajectory and the summary, and out as VO_POSE (and VO_SLIP with wheel odometry); then
+// when configured), into the trajectory and the summary, and out as VO_POSE (and VO_SLIP with wheel odometry), with
+// its inputs (load level, reset, wheel readings) on VO_FRAME_INPUTS for an exact replay (frame_inputs.hpp); then
 // a new keyframe's bundle adjustment runs (vo::Pipeline::refine_map), so that it delays no pose but the next
 // frame's at most. What the frames mean for status, systemd and the log is the LoopReporter's (loop_reporter.hpp).
 //
@@ -15,6 +16,7 @@
 #include "common/log.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/frame_budget.hpp"
+#include "daemon/frame_inputs.hpp"
 #include "daemon/loop_reporter.hpp"
 #include "daemon/run_summary.hpp"
 #include "daemon/trajectory_recorder.hpp"
@@ -44,6 +46,9 @@ struct VoLoopOptions {
     WheelFeed* wheels = nullptr;  ///< the scale stage's wheel readings (must outlive the loop); nullptr: none
     double slip_window_s = 0;     ///< vo.scale.slip.window_s, which VO_SLIP reports
     LatencyOrigin latency_origin = LatencyOrigin::ring_write;
+    /// --as-recorded: each frame's load level, reset and wheel readings as the live loop had them, in processing
+    /// order (must outlive the loop); nullptr: the loop's own, from its budget and `wheels`.
+    const std::vector<FrameInputs>* recorded_inputs = nullptr;
 };
 
 class VoLoop {
@@ -66,6 +71,9 @@ public:
 
 private:
     void process(std::uint64_t ring_index);
+    /// Fills inputs_ for frame_ (the loop's own decisions, or the recorded ones) and hands them to the pipeline.
+    void apply_frame_inputs(std::uint64_t ring_index);
+    const FrameInputs* recorded_inputs_of(const Frame& frame);
     void publish(const vo::Odometry& odometry);
     void set_pipeline_load();
 
@@ -81,6 +89,8 @@ private:
     CaptureState capture_;
     std::optional<std::uint64_t> reset_for_reconnect_at_;  ///< the reconnection the pipeline was last reset for
     int applied_load_level_ = 0;
+    FrameInputs inputs_;               ///< of the frame being processed; reused
+    std::size_t recorded_cursor_ = 0;  ///< first of options_.recorded_inputs not matched yet
     log::Throttle refine_warnings_{5.0};
 };
 

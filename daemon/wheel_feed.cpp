@@ -54,14 +54,14 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
     return std::unique_ptr<WheelFeed>();
 }
 
-void RecordedWheelFeed::feed_until(Timestamp frame_time, vo::Pipeline& pipeline) {
-    while (next_ < samples_.size() && samples_[next_].time <= frame_time) pipeline.add_wheel(samples_[next_++]);
+void RecordedWheelFeed::take_until(Timestamp frame_time, std::vector<WheelOdometrySample>& readings) {
+    while (next_ < samples_.size() && samples_[next_].time <= frame_time) readings.push_back(samples_[next_++]);
 }
 
-void LcmWheelFeed::feed_until(Timestamp, vo::Pipeline& pipeline) {
+void LcmWheelFeed::take_until(Timestamp, std::vector<WheelOdometrySample>& readings) {
     // Live readings are handed on as they arrived: a reading just after the frame is extrapolated back to it.
     subscriber_.poll();
-    for (const WheelOdometrySample& sample : subscriber_.take()) pipeline.add_wheel(sample);
+    for (const WheelOdometrySample& sample : subscriber_.take()) readings.push_back(sample);
 }
 
 }  // namespace kuupvo::daemon

@@ -47,8 +47,8 @@ public:
                                                    ipc::LcmPublisher* lcm, const std::string& channel);
     virtual ~WheelFeed() = default;
 
-    /// Hands the pipeline's scale stage the readings up to `frame_time` not handed yet.
-    virtual void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) = 0;
+    /// Appends to `readings` those up to `frame_time` not taken yet, oldest first, for the pipeline's scale stage.
+    virtual void take_until(Timestamp frame_time, std::vector<WheelOdometrySample>& readings) = 0;
     /// For the log: where the readings come from.
     virtual std::string name() const = 0;
 };
@@ -58,7 +58,7 @@ class RecordedWheelFeed final : public WheelFeed {
 public:
     RecordedWheelFeed(std::string name, std::vector<WheelOdometrySample> samples)
         : name_(std::move(name)), samples_(std::move(samples)) {}
-    void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) override;
+    void take_until(Timestamp frame_time, std::vector<WheelOdometrySample>& readings) override;
     std::string name() const override { return name_; }
 
 private:
@@ -71,7 +71,7 @@ private:
 class LcmWheelFeed final : public WheelFeed {
 public:
     LcmWheelFeed(lcm::LCM& lcm, const std::string& channel) : channel_(channel), subscriber_(lcm, channel) {}
-    void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) override;
+    void take_until(Timestamp frame_time, std::vector<WheelOdometrySample>& readings) override;
     std::string name() const override { return "LCM channel " + channel_; }
 
 private:

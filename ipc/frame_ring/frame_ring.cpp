@@ -230,6 +230,14 @@ Result<std::unique_ptr<FrameRingReader>> FrameRingReader::open(const std::string
 }
 
 FrameRingReader::Read FrameRingReader::read_newest(Frame& out, std::uint64_t* skipped) {
+    return read(Pick::newest, out, skipped);
+}
+
+FrameRingReader::Read FrameRingReader::read_next(Frame& out, std::uint64_t* skipped) {
+    return read(Pick::next, out, skipped);
+}
+
+FrameRingReader::Read FrameRingReader::read(Pick pick, Frame& out, std::uint64_t* skipped) {
     const FrameRingHeader& h = header();
     constexpr int kAttempts = 3;
     for (int attempt = 0; attempt < kAttempts; ++attempt) {
@@ -240,7 +248,9 @@ FrameRingReader::Read FrameRingReader::read_newest(Frame& out, std::uint64_t* sk
         }
         const std::uint64_t written = h.frames_written.load(std::memory_order_acquire);
         if (written <= next_index_) return Read::no_new;
-        const std::uint64_t index = written - 1;
+        // The slot after the newest is the one the writer fills next, so the oldest safe one is slot_count - 1 back.
+        const std::uint64_t oldest_held = written > h.slot_count - 1 ? written - (h.slot_count - 1) : 0;
+        const std::uint64_t index = pick == Pick::newest ? written - 1 : std::max(next_index_, oldest_held);
         const FrameRingSlotHeader& s = slot(index);
 
         const std::uint64_t lock_before = s.lock.load(std::memory_order_acquire);

@@ -95,6 +95,9 @@ public:
     /// Copies the newest frame if it is newer than the last one returned. `skipped` counts the frames of this
     /// generation that were written but never returned (the reader was too slow for them).
     Read read_newest(Frame& out, std::uint64_t* skipped = nullptr);
+    /// Copies the oldest frame not returned yet that the ring still holds, for a reader that wants every frame (a
+    /// recorder). `skipped` counts the frames of this generation that were overwritten before they could be read.
+    Read read_next(Frame& out, std::uint64_t* skipped = nullptr);
 
     /// Whether the writer looks alive: its process exists and its heartbeat is at most `timeout_ns` old.
     bool writer_alive(std::int64_t now_ns, std::int64_t timeout_ns) const;
@@ -109,6 +112,8 @@ private:
     FrameRingReader(std::string name, SharedMapping mapping);
     const FrameRingHeader& header() const;
     const FrameRingSlotHeader& slot(std::uint64_t index) const;
+    enum class Pick { newest, next };
+    Read read(Pick pick, Frame& out, std::uint64_t* skipped);
 
     std::string name_;
     SharedMapping mapping_;

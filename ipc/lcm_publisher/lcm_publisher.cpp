@@ -46,6 +46,18 @@ Status LcmPublisher::publish_slip(const kuupvo::slip_t& slip) {
     return {};
 }
 
+Status LcmPublisher::publish_frame_inputs(const kuupvo::frame_inputs_t& inputs) {
+    if (lcm_->publish(config_.channels.frame_inputs, &inputs) != 0)
+        return make_error("LCM: publishing on " + config_.channels.frame_inputs + " via " + url_ + " failed");
+    return {};
+}
+
+Status LcmPublisher::publish_config(const kuupvo::config_t& config) {
+    if (lcm_->publish(config_.channels.config, &config) != 0)
+        return make_error("LCM: publishing on " + config_.channels.config + " via " + url_ + " failed");
+    return {};
+}
+
 Status LcmPublisher::publish_status(const kuupvo::status_t& status) {
     if (lcm_->publish(config_.channels.status, &status) != 0)
         return make_error("LCM: publishing on " + config_.channels.status + " via " + url_ + " failed");

@@ -15,6 +15,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <bot_core/pose_t.hpp>
+#include <kuupvo/config_t.hpp>
+#include <kuupvo/frame_inputs_t.hpp>
 #include <kuupvo/pose_t.hpp>
 #include <kuupvo/slip_t.hpp>
 #include <kuupvo/status_t.hpp>
@@ -36,6 +38,8 @@ struct LcmChannelsConfig {
     std::string bot_core_pose = "POSE";
     std::string slip = "VO_SLIP";
     std::string wheel_odometry = "WHEEL_ODOMETRY";
+    std::string frame_inputs = "VO_FRAME_INPUTS";
+    std::string config = "VO_CONFIG";
 };
 
 /// The "lcm" block; each key's meaning, unit and range are in describe() below.
@@ -69,11 +73,20 @@ void describe(V& v, LcmChannelsConfig& c) {
                         "(or `auto` live)"));
     v.check(detail::valid_channel(c.slip), "slip", detail::kChannelRule);
     v.check(detail::valid_channel(c.wheel_odometry), "wheel_odometry", detail::kChannelRule);
-    const std::string* names[] = {&c.pose, &c.status, &c.bot_core_pose, &c.slip, &c.wheel_odometry};
+    v.field("frame_inputs", c.frame_inputs,
+            config::Doc("channel of `kuupvo.frame_inputs_t`, one per processed frame: its load level and wheel "
+                        "readings, for an exact replay of a recording (`--as-recorded`)"));
+    v.field("config", c.config,
+            config::Doc("channel of `kuupvo.config_t`: the effective config and calibration, at start, after a "
+                        "reload and every 5 s"));
+    v.check(detail::valid_channel(c.frame_inputs), "frame_inputs", detail::kChannelRule);
+    v.check(detail::valid_channel(c.config), "config", detail::kChannelRule);
+    const std::string* names[] = {&c.pose,           &c.status,       &c.bot_core_pose, &c.slip,
+                                  &c.wheel_odometry, &c.frame_inputs, &c.config};
     bool distinct = true;
     for (std::size_t i = 0; i < std::size(names); ++i)
         for (std::size_t j = i + 1; j < std::size(names); ++j) distinct = distinct && *names[i] != *names[j];
-    v.check(distinct, "pose", "the pose, status, bot_core_pose, slip and wheel_odometry channels must differ");
+    v.check(distinct, "pose", "the lcm.channels must differ from each other");
 }
 
 template <class V>
@@ -108,6 +121,8 @@ public:
     Status publish_pose(const kuupvo::pose_t& pose);
     Status publish_status(const kuupvo::status_t& status);
     Status publish_slip(const kuupvo::slip_t& slip);
+    Status publish_frame_inputs(const kuupvo::frame_inputs_t& inputs);
+    Status publish_config(const kuupvo::config_t& config);
 
     const std::string& url() const { return url_; }
     /// The LCM instance, for a subscriber in the same process (with memq:// it is the only way to receive).

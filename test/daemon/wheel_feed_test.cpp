@@ -17,7 +17,11 @@ TEST_CASE("wheel feed: auto reads the dataset's file in replay and feeds reading
     REQUIRE(*feed);
     auto pipeline = vo::Pipeline::create(test::imx219_like_fisheye(), vo::PipelineConfig{}, monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
-    (*feed)->feed_until(Timestamp::from_seconds(0.1), **pipeline);
+    std::vector<WheelOdometrySample> readings;
+    (*feed)->take_until(Timestamp::from_seconds(0.1), readings);
+    REQUIRE(readings.size() == 2);
+    CHECK(readings[1].distance_m == 0.01);
+    for (const auto& reading : readings) CHECK((*pipeline)->add_wheel(reading));
     // The readings up to 0.1 s reached the scale stage (an older one is now refused); the one at 0.2 s was not
     // handed on yet: it is taken once, and the same reading again is refused as not newer.
     CHECK_FALSE((*pipeline)->add_wheel({Timestamp::from_seconds(0.05), 0.005}));
