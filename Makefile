@@ -199,6 +199,8 @@ install: all
 	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system $(DESTDIR)$(PREFIX)/lib/sysusers.d \
 		$(DESTDIR)$(PREFIX)/lib/modules-load.d
 	sed 's|@bindir@|$(PREFIX)/bin|g' systemd/kuupvod.service.in > $(DESTDIR)$(PREFIX)/lib/systemd/system/kuupvod.service
+	sed 's|@bindir@|$(PREFIX)/bin|g' systemd/kuupvo-record.service.in > \
+		$(DESTDIR)$(PREFIX)/lib/systemd/system/kuupvo-record.service
 	install -m 0644 systemd/kuupvod.sysusers.conf $(DESTDIR)$(PREFIX)/lib/sysusers.d/kuupvod.conf
 	install -m 0644 systemd/kuupvod.modules-load.conf $(DESTDIR)$(PREFIX)/lib/modules-load.d/kuupvod.conf
 

@@ -25,9 +25,17 @@ run_daemon() {
     listener=$!
     tries=0
     while [ ! -e "$ready" ] && [ $tries -lt 100 ]; do sleep 0.1; tries=$((tries + 1)); done
+    # kuupvo-record beside it: the run as a recording that `kuupvod --replay ... --as-recorded` repeats exactly.
+    rm -rf "$demo/recording"
+    "$bin/kuupvo-record" --out "$demo/recording" --lcm-url "$url" --min-free-mb 200 2> "$demo/record.log" &
+    recorder=$!
     status=0
     "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum" || status=$?
     wait "$listener" || true
+    kill -INT "$recorder" 2>/dev/null || true
+    wait "$recorder" || echo "demo: kuupvo-record failed: $(tail -1 "$demo/record.log")"
+    echo "demo: recorded the run into $demo/recording ($(tail -1 "$demo/record.log" | sed 's/.*: //'));" \
+        "replay it exactly with: $bin/kuupvod --replay $demo/recording --as-recorded"
     rm -f "$ready"
     echo "demo: what kuupvo-listen received on LCM:"
     grep -v '^VO_STATUS' "$demo/listen.txt" || true

@@ -9,6 +9,7 @@
 #include "common/command_line_tool.hpp"
 #include "common/trajectory/trajectory_io.hpp"
 #include "tools/eval/evaluation.hpp"
+#include "tools/eval/lcm_log_trajectory.hpp"
 #include "tools/eval/options.hpp"
 #include "tools/eval/plot.hpp"
 
@@ -17,6 +18,7 @@ namespace {
 using namespace kuupvo;
 
 kuupvo::Result<Trajectory> read_input(const std::string& file, TrajectoryFormat format, const std::string& times_file) {
+    if (eval::is_lcm_log(file)) return eval::read_pose_log(file);
     if (format == TrajectoryFormat::kitti) return read_kitti(file, times_file);
     return read_trajectory(file, format);
 }

@@ -43,8 +43,9 @@ odometry devkit define them)
 usage: kuupvo-eval --ref REF --est EST [options]
 
 input
-  --ref FILE             reference trajectory (ground truth)
-  --est FILE             estimated trajectory
+  --ref FILE             reference trajectory (ground truth); a FILE ending in .lcmlog is an LCM log whose
+                         VO_POSE messages are read (e.g. a kuupvo-record recording's vo.lcmlog)
+  --est FILE             estimated trajectory (also a .lcmlog)
   --format F             tum | kitti | euroc for both files (default tum); euroc, as in evo, means a EuRoC csv
                          reference (state_groundtruth_estimate0/data.csv) and a TUM estimate
   --ref-format F         format of the reference alone (overrides --format)

@@ -2,6 +2,9 @@
 // messages, into a folder that `kuupvod --replay DIR` replays and `kuupvod --replay DIR --as-recorded` replays
 // exactly as it ran live. The folder's layout is in tools/record/recording_folder.hpp; see --help.
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -13,11 +16,12 @@
 namespace {
 
 const char* const kUsage =
-    "usage: kuupvo-record --out DIR [--ring NAME] [--lcm-url URL] [--every N] [--max-size GB] [--duration S]\n"
+    "usage: kuupvo-record --out DIR | --into PARENT [--ring NAME] [--lcm-url URL] [--every N] [--max-size GB] [--duration S]\n"
     "                     [--min-free-mb MB] [--channels REGEX]\n"
     "\n"
     "  --out DIR          the recording's folder (must not exist, or be empty); after a restart of kuupvod its\n"
     "                     next run goes into DIR-2, then DIR-3, ...\n"
+    "  --into PARENT      the recording's folder is PARENT/<start time, UTC: 20261222T143005Z>\n"
     "  --ring NAME        kuupvod's frame ring, frame_ring.name (default /kuupvo-frames); waited for when absent\n"
     "  --lcm-url URL      where kuupvod publishes (default: $LCM_DEFAULT_URL, then udpm://239.255.76.67:7667?ttl=0)\n"
     "  --every N          record every Nth frame only (default 1: all; then --as-recorded cannot be exact)\n"
@@ -38,6 +42,16 @@ bool parse_number(const std::string& text, double& out) {
     return !text.empty() && end && *end == '\0';
 }
 
+/// The current UTC time as a folder name, 20261222T143005Z.
+std::string start_time_name() {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char name[32];
+    std::strftime(name, sizeof name, "%Y%m%dT%H%M%SZ", &utc);
+    return name;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,6 +70,8 @@ int main(int argc, char** argv) {
         const bool numeric = parse_number(value, number);
         if (arg == "--out") {
             options.out = value;
+        } else if (arg == "--into") {
+            options.out = std::filesystem::path(value) / start_time_name();
         } else if (arg == "--ring") {
             options.ring = value;
         } else if (arg == "--lcm-url") {

@@ -20,6 +20,8 @@ constexpr const char* kLog = "record";
 constexpr double kHousekeepingS = 1.0;
 /// A ring writer silent for this long is gone (kuupvod's capture thread beats every 0.2 s while it has no frame).
 constexpr std::int64_t kWriterTimeoutNs = 1'000'000'000;
+/// Wheel messages kept from before the daemon's ring appeared [us].
+constexpr std::int64_t kEarlyWheelsUs = 2'000'000;
 /// How long a waiting recorder sleeps between looks for the ring.
 constexpr int kRingWaitMs = 100;
 /// How long it waits for a frame before it handles LCM again.
@@ -85,11 +87,22 @@ Status Recorder::handle_message(const lcm_recv_buf_t& buffer, const std::string&
         if (auto added = folder_->add_lcm_event(channel, buffer.data, size, buffer.recv_utime); !added) return added;
         return folder_->set_config(config.config_json, config.camera_json);
     }
-    if (!folder_) return {};  // no daemon run yet: nothing to pair the messages with
-    if (auto added = folder_->add_lcm_event(channel, buffer.data, size, buffer.recv_utime); !added) return added;
+    if (!folder_) {  // no daemon run yet: nothing to pair the messages with, but wheels come before the first frame
+        if (channel == options_.wheel_channel) {
+            const auto* bytes = static_cast<const std::uint8_t*>(buffer.data);
+            early_wheels_.push_back({{bytes, bytes + size}, buffer.recv_utime});
+            while (buffer.recv_utime - early_wheels_.front().utime > kEarlyWheelsUs) early_wheels_.pop_front();
+        }
+        return {};
+    }
+    return add_message(channel, buffer.data, size, buffer.recv_utime);
+}
+
+Status Recorder::add_message(const std::string& channel, const void* data, std::uint32_t size, std::int64_t utime) {
+    if (auto added = folder_->add_lcm_event(channel, data, size, utime); !added) return added;
     if (channel == options_.wheel_channel) {
         kuupvo::wheel_odometry_t message;
-        if (message.decode(buffer.data, 0, static_cast<int>(size)) != static_cast<int>(size)) return {};
+        if (message.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) return {};
         if (const auto sample = ipc::wheel_sample_from(message, last_wheel_)) {
             last_wheel_ = sample;
             return folder_->add_wheel(*sample);
@@ -181,6 +194,12 @@ Result<RecordingEnd> Recorder::run(const std::function<bool()>& stop) {
             if (auto started = start_folder(); !started) return started.error();
             ring_generation_ = generation;
             next_ring_index_ = 0;
+            for (const EarlyMessage& early : early_wheels_) {
+                const auto size = static_cast<std::uint32_t>(early.data.size());
+                if (auto added = add_message(options_.wheel_channel, early.data.data(), size, early.utime); !added)
+                    return added.error();
+            }
+            early_wheels_.clear();
             if (pending_config_ && static_cast<std::uint64_t>(pending_config_->ring_generation) == generation) {
                 if (auto set = folder_->set_config(pending_config_->config_json, pending_config_->camera_json); !set)
                     return set.error();

@@ -5,10 +5,12 @@
 // a folder of its own beside the first (OUT-2, OUT-3, ...), so that each folder is one run and replays as recorded.
 // It stops at --duration, at --max-size (all folders together), or cleanly before the disk is full.
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -58,6 +60,8 @@ private:
         : options_(std::move(options)), clock_(clock), lcm_(std::move(lcm)) {}
     static void on_message(const lcm_recv_buf_t* buffer, const char* channel, void* self);
     Status handle_message(const lcm_recv_buf_t& buffer, const std::string& channel);
+    /// Into the folder's LCM log, and what it means into the folder's files.
+    Status add_message(const std::string& channel, const void* data, std::uint32_t size, std::int64_t utime);
     /// Opens the ring when it is there; false while it is not.
     bool follow_ring();
     Status start_folder();
@@ -81,6 +85,12 @@ private:
     /// The last VO_CONFIG of a daemon run whose frames the recorder has not seen yet (it starts publishing as soon as
     /// its ring exists): written into that run's folder once it is made.
     std::optional<kuupvo::config_t> pending_config_;
+    /// Wheel messages of the last seconds before there was a folder: the first frames' scale needs them.
+    struct EarlyMessage {
+        std::vector<std::uint8_t> data;
+        std::int64_t utime = 0;
+    };
+    std::deque<EarlyMessage> early_wheels_;
     Status message_failure_;  ///< a write from the LCM callback that failed
 };
 
