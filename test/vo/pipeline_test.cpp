@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -143,6 +144,88 @@ TEST_CASE("pipeline: kitti-mini-straight in metres from the camera height alone 
             << " %, ATE (SE3) " << se3->ape_translation_m.rmse << " m on " << se3->ref_path_length_m << " m");
     CHECK(scale.last().height_measurements >= 5);
     CHECK(std::abs(scale_error) <= 0.05);
+}
+
+namespace {
+/// config/kitti.json as a user runs it with another front-end: vo.features.type, and feature tracks for KLT (which
+/// cannot match descriptors against a keyframe).
+vo::PipelineConfig kitti_config_with(vo::FrontEndType front_end) {
+    vo::PipelineConfig config = kitti_config();
+    config.features.type = front_end;
+    if (front_end == vo::FrontEndType::klt) config.tracking.mode = vo::TrackingMode::feature_tracks;
+    return config;
+}
+
+struct ClipAccuracy {
+    std::size_t posed = 0, metric_posed = 0;
+    std::uint32_t resets = 0;
+    double vo_ate_sim3_m = 0, metric_ate_se3_m = 0, metric_scale = 0, path_m = 0;
+};
+
+/// The VO's own trajectory against the truth after Sim(3), and the metric one (the camera height's scale, as the
+/// pipeline's last stage) after SE(3) only.
+ClipAccuracy clip_accuracy(const std::string& name, const Run& run) {
+    auto reference = read_tum(test::data_path(name) + "/groundtruth.tum");
+    REQUIRE_MESSAGE(reference.ok(), reference.message());
+    Trajectory metric;
+    for (const vo::Odometry& odometry : run.odometry) {
+        const vo::OutputPose out = vo::output_pose(odometry);
+        if (!out.has_pose) continue;
+        metric.poses.push_back(out.T_w_c);
+        metric.stamps.push_back(odometry.capture_time);
+    }
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::sim3;
+    auto own = eval::evaluate(*reference, run.estimate, options);
+    REQUIRE_MESSAGE(own.ok(), own.message());
+    auto metric_scale = eval::evaluate(*reference, metric, options);
+    REQUIRE_MESSAGE(metric_scale.ok(), metric_scale.message());
+    options.align = eval::AlignMode::se3;
+    auto metric_se3 = eval::evaluate(*reference, metric, options);
+    REQUIRE_MESSAGE(metric_se3.ok(), metric_se3.message());
+    ClipAccuracy a;
+    a.posed = run.estimate.size();
+    a.metric_posed = metric.size();
+    a.resets = run.odometry.back().reset_counter;
+    a.vo_ate_sim3_m = own->ape_translation_m.rmse;
+    a.metric_ate_se3_m = metric_se3->ape_translation_m.rmse;
+    a.metric_scale = metric_scale->alignment.scale;
+    a.path_m = own->ref_path_length_m;
+    MESSAGE(name << ": " << a.posed << " of " << run.frames << " posed, " << a.resets << " resets, ATE (Sim3) "
+                 << a.vo_ate_sim3_m << " m; metric: " << a.metric_posed << " posed, ATE (SE3) " << a.metric_ate_se3_m
+                 << " m on " << a.path_m << " m, Sim3 scale " << a.metric_scale);
+    return a;
+}
+}  // namespace
+
+// kitti-07-160: two turns of about 90 degrees in 90.6 m of real driving. The bounds are what the pipeline holds
+// today, below the targets it is meant to reach (KLT: 155 of 160 posed, ATE 0.25 m; ORB: 155 of 160, 0.50 m; the
+// metric trajectory within 1 % and 1.5 % of the path), so that a change that loses ground shows.
+TEST_CASE(
+    "pipeline: kitti-07-160 with KLT (config/kitti.json): 150 of 160 posed, no reset, ATE (Sim3) at most "
+    "0.6 m; metric from the camera height within 1 % of the path (SE3), its scale within 3 %" *
+    doctest::skip(!test::has_data("kitti-07-160"))) {
+    const Run run = run_dataset(test::data_path("kitti-07-160"), kitti_config_with(vo::FrontEndType::klt));
+    REQUIRE(run.frames == 160);
+    const ClipAccuracy a = clip_accuracy("kitti-07-160", run);
+    CHECK(a.posed >= 150);
+    CHECK(a.resets == 0);
+    CHECK(a.vo_ate_sim3_m <= 0.6);
+    CHECK(a.metric_ate_se3_m <= 0.01 * a.path_m);
+    CHECK(std::abs(a.metric_scale - 1.0) <= 0.03);
+}
+
+TEST_CASE(
+    "pipeline: kitti-07-160 with ORB (config/kitti.json, keyframe matching): at least 45 of 160 posed, at "
+    "most one reset" *
+    doctest::skip(!test::has_data("kitti-07-160"))) {
+    // Far from the target (155 posed, 0.50 m): the matches to the first frame thin out in the first turn before
+    // any parallax suffices, and the map it then starts from is lost a few frames on.
+    const Run run = run_dataset(test::data_path("kitti-07-160"), kitti_config());
+    REQUIRE(run.frames == 160);
+    const ClipAccuracy a = clip_accuracy("kitti-07-160", run);
+    CHECK(a.posed >= 45);
+    CHECK(a.resets <= 1);
 }
 
 TEST_CASE(

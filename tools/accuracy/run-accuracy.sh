@@ -2,11 +2,13 @@
 # make accuracy: the full accuracy runs of the VO (issue targets: a pose for 98 % of the frames, ATE RMSE under 1 %
 # of the path, Sim(3) alignment). Renders each synthetic drive once into $BUILD/accuracy/<name> (kept), replays it
 # through kuupvod, measures it with kuupvo-eval, and writes $BUILD/accuracy/report.md with one line per run.
-# Also runs kitti-mini-straight when ../shared/data (or $KUUPVO_DATA) has it.
+# Also runs every KITTI clip of ../shared/data (or $KUUPVO_DATA) with ORB and with KLT (config/kitti.json, only
+# vo.features.type changed).
 # Then the metric scale (issue 9): the fisheye sun drives replayed with wheels and camera height, and with the camera
 # height alone (wheel_odometry.source none), measured with SE(3) alignment only (bounds: ATE 2 % and 4 % of the path),
 # the Sim(3) scale factor that would still be missing, and the slip episodes found against kuupvo-synth's truth
-# (within 1 s); kitti-mini-straight's scale error from the camera height (within 5 %).
+# (within 1 s); each KITTI clip's metric trajectory from the camera height with ORB and KLT (SE(3): ATE within
+# 1.5 % and 1 % of the path; scale error within 3 %).
 # Then kitti-mini-straight with ORB (config/kitti.json) over nearby settings (kitti_sensitivity.py): the median ATE and
 # the camera height's scale error, and how many of those runs stay within the pipeline tests' bounds, as one run
 # follows round-off there.
@@ -103,20 +105,34 @@ offline_config() { # file default override
     /usr/bin/python3 - "$1" "$2" "$3" "/kuupvo-accuracy-$$" <<'PY'
 import json, sys
 file, default, override, ring = sys.argv[1:5]
+def merged(base, extra):
+    for key, value in extra.items():
+        base[key] = merged(base.get(key, {}), value) if isinstance(value, dict) else value
+    return base
 config = json.load(open(file)) if file else json.loads(default)
-config.update(json.loads(override))
+merged(config, json.loads(override))
 config.setdefault("lcm", {})["enabled"] = False
 config.setdefault("frame_ring", {})["name"] = ring
 print(json.dumps(config, indent=2))
 PY
 }
 
+# The front-end over the config's (or the defaults'), as a user switches it: vo.features.type, and feature tracks
+# for KLT, which cannot match descriptors against a keyframe.
+front_end_override() {
+    mode=""
+    [ "$1" = klt ] && mode=", \"tracking\": {\"mode\": \"feature_tracks\"}"
+    echo "{\"vo\": {\"features\": {\"type\": \"$1\"}$mode}}"
+}
+
+# The KITTI clips of the data folder (each a KITTI odometry layout with its ground truth), one path per line.
+kitti_clips() { for clip in "$data"/kitti-*; do [ -f "$clip/calib.txt" ] && echo "$clip"; done; true; }
+
 run_one() { # name sequence_dir front_end [config]
     name="$1"; sequence="$2"; front_end="$3"; config="${4:-}"
     dir="$out/$name-$front_end"
     mkdir -p "$dir"
-    # A given config keeps its front-end.
-    offline_config "$config" "{\"vo\": {\"features\": {\"type\": \"$front_end\"}}}" '{}' > "$dir/config.json"
+    offline_config "$config" '{}' "$(front_end_override "$front_end")" > "$dir/config.json"
     echo "accuracy: $name with $front_end"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         > "$dir/summary.txt"
@@ -151,13 +167,17 @@ render() { # trajectory model lighting [seed]: renders the sequence once, prints
 
 # One line of the scale table: the sequence replayed with the config (or the defaults) and, for "height", the wheel
 # data left out; SE(3) and Sim(3) evaluations; the true slip episodes when the sequence has them.
-run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_percent|- [config]
-    name="$1"; sequence="$2"; sources="$3"; ate_bound="$4"; scale_bound="$5"; config="${6:-}"
-    dir="$out/scale-$name-$sources"
+run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_percent|- [config [front_end]]
+    name="$1"; sequence="$2"; sources="$3"; ate_bound="$4"; scale_bound="$5"; config="${6:-}"; front_end="${7:-}"
+    dir="$out/scale-$name-$sources${front_end:+-$front_end}"
     mkdir -p "$dir"
-    without_wheels='{}'
-    [ "$sources" = height ] && without_wheels='{"wheel_odometry": {"source": "none"}}'
-    offline_config "$config" '{}' "$without_wheels" > "$dir/config.json"
+    override='{}'
+    [ -n "$front_end" ] && override="$(front_end_override "$front_end")"
+    offline_config "$config" '{}' "$override" > "$dir/config.json"
+    if [ "$sources" = height ]; then
+        offline_config "$dir/config.json" '{}' '{"wheel_odometry": {"source": "none"}}' > "$dir/config.json.tmp"
+        mv "$dir/config.json.tmp" "$dir/config.json"
+    fi
     echo "accuracy: scale, $name, $sources"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         --summary-json "$dir/summary.json" > "$dir/summary.txt" 2> "$dir/log.txt"
@@ -166,7 +186,7 @@ run_scale() { # name sequence wheels|height se3_bound_percent|- scale_bound_perc
     slips="$sequence/slip_episodes.txt"
     [ "$sources" = wheels ] && [ -f "$slips" ] || slips=-
     label="wheels + camera height"
-    [ "$sources" = height ] && label="camera height"
+    [ "$sources" = height ] && label="camera height${front_end:+ ($front_end)}"
     for align in se3 sim3; do
         if ! "$bin/kuupvo-eval" --ref "$reference" --est "$dir/estimate.tum" --format tum --align "$align" \
                 --json "$dir/eval-$align.json" > "$dir/eval-$align.txt" 2>&1; then
@@ -194,9 +214,9 @@ case " $parts " in *" vo "*)
             done
         done
     done
-    if [ -d "$data/kitti-mini-straight" ]; then
-        run_one kitti-mini-straight "$data/kitti-mini-straight" orb config/kitti.json
-    fi
+    for clip in $(kitti_clips); do
+        for front_end in orb klt; do run_one "$(basename "$clip")" "$clip" "$front_end" config/kitti.json; done
+    done
 esac
 
 case " $parts " in *" scale "*)
@@ -215,9 +235,11 @@ case " $parts " in *" scale "*)
         run_scale "$(basename "$sequence")" "$sequence" wheels 2 -
         run_scale "$(basename "$sequence")" "$sequence" height 4 -
     done
-    if [ -d "$data/kitti-mini-straight" ]; then
-        run_scale kitti-mini-straight "$data/kitti-mini-straight" height - 5 config/kitti.json
-    fi
+    # The issue's bounds for KITTI's metric trajectory: ATE within 1 % of the path with KLT, 1.5 % with ORB.
+    for clip in $(kitti_clips); do
+        run_scale "$(basename "$clip")" "$clip" height 1.5 3 config/kitti.json orb
+        run_scale "$(basename "$clip")" "$clip" height 1 3 config/kitti.json klt
+    done
     cat "$scale_report" >> "$report"
 esac
 

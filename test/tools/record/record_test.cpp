@@ -137,8 +137,8 @@ TEST_CASE(
         lcm::LCM lcm(kMulticastUrl);
         if (!lcm.good()) _exit(11);
         // Both recorders start before kuupvod and wait for its ring.
-        ChildProcess recorder({built_program("kuupvo-record"), "--ring", ring.name, "--out", recording,
-                               "--lcm-url", kMulticastUrl, "--min-free-mb", "1"},
+        ChildProcess recorder({built_program("kuupvo-record"), "--ring", ring.name, "--out", recording, "--lcm-url",
+                               kMulticastUrl, "--min-free-mb", "1"},
                               dir.file("record.out"), dir.file("record.err"));
         ChildProcess doomed({built_program("kuupvo-record"), "--ring", ring.name, "--out", killed, "--lcm-url",
                              kMulticastUrl, "--min-free-mb", "1"},
@@ -168,8 +168,8 @@ TEST_CASE(
 
     const std::string record_log = read_text(dir.file("record.err"));
     INFO(record_log);
-    for (const char* file : {"image_0", "times.txt", "index.txt", "camera.json", "kuupvod.json", "wheel_odometry.txt",
-                             "vo.lcmlog"})
+    for (const char* file :
+         {"image_0", "times.txt", "index.txt", "camera.json", "kuupvod.json", "wheel_odometry.txt", "vo.lcmlog"})
         CHECK_MESSAGE(fs::exists(fs::path(recording) / file), file);
     const std::vector<kuupvo::pose_t> live = logged_poses(recording + "/vo.lcmlog");
     const std::string live_summary = read_text(dir.file("live.out"));
@@ -178,9 +178,9 @@ TEST_CASE(
 
     {  // replayed --as-recorded: every live pose, bit for bit
         const std::string replay_log = dir.file("as-recorded.lcmlog");
-        const std::string config = write_config(
-            dir, "replay.json",
-            {{"frame_ring", {{"name", ring.name}}}, {"lcm", {{"url", "file://" + replay_log + "?mode=w"}}}});
+        const std::string config = write_config(dir, "replay.json",
+                                                {{"frame_ring", {{"name", ring.name}}},
+                                                 {"lcm", {{"url", "file://" + replay_log + "?mode=w"}}}});
         run_kuupvod(dir, "as-recorded", {"--config", config, "--replay", recording, "--as-recorded"});
         const std::vector<kuupvo::pose_t> replayed = logged_poses(replay_log);
         REQUIRE(replayed.size() == live.size());
@@ -201,11 +201,13 @@ TEST_CASE(
     }
 
     {  // replayed plainly: the same poses as a replay of the rendered original
-        run_kuupvod(dir, "original", {"--replay", drive, "--trajectory", dir.file("original.tum"), "--config",
-                                      write_config(dir, "plain.json", {{"lcm", {{"enabled", false}}},
-                                                                       {"frame_ring", {{"name", ring.name}}}})});
-        run_kuupvod(dir, "recorded", {"--replay", recording, "--trajectory", dir.file("recorded.tum"), "--config",
-                                      dir.file("plain.json")});
+        run_kuupvod(
+            dir, "original",
+            {"--replay", drive, "--trajectory", dir.file("original.tum"), "--config",
+             write_config(dir, "plain.json", {{"lcm", {{"enabled", false}}}, {"frame_ring", {{"name", ring.name}}}})});
+        run_kuupvod(dir, "recorded",
+                    {"--replay", recording, "--trajectory", dir.file("recorded.tum"), "--config",
+                     dir.file("plain.json")});
         CHECK(image_lines(recording + "/times.txt") == kFrames);  // the recorder missed none
         const std::string original = read_text(dir.file("original.tum"));
         CHECK(!original.empty());
@@ -218,7 +220,9 @@ TEST_CASE(
         REQUIRE(frames > 5);
         CHECK(frames < kFrames);
         const std::string summary = run_kuupvod(
-            dir, "killed-replay", {"--replay", killed, "--config", write_config(dir, "plain2.json", {{"lcm", {{"enabled", false}}}, {"frame_ring", {{"name", ring.name}}}})});
+            dir, "killed-replay",
+            {"--replay", killed, "--config",
+             write_config(dir, "plain2.json", {{"lcm", {{"enabled", false}}}, {"frame_ring", {{"name", ring.name}}}})});
         CHECK_MESSAGE(summary.find(std::to_string(frames) + " captured = " + std::to_string(frames) + " processed") !=
                           std::string::npos,
                       summary);
@@ -243,8 +247,8 @@ TEST_CASE(
     ChildProcess recorder({built_program("kuupvo-record"), "--ring", ring.name, "--out", disk + "/recording",
                            "--lcm-url", "memq://", "--min-free-mb", "0.5"},
                           dir.file("record.out"), dir.file("record.err"));
-    const std::string config = write_config(
-        dir, "kuupvod.json", {{"frame_ring", {{"name", ring.name}}}, {"lcm", {{"enabled", false}}}});
+    const std::string config =
+        write_config(dir, "kuupvod.json", {{"frame_ring", {{"name", ring.name}}}, {"lcm", {{"enabled", false}}}});
     // Realtime pace, so that the recorder sees the frames; the loop's count shows whether the VO ran on.
     const std::string summary =
         run_kuupvod(dir, "kuupvod", {"--config", config, "--replay", drive, "--pace", "realtime"});
