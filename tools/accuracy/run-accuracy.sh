@@ -128,11 +128,13 @@ front_end_override() {
 # The KITTI clips of the data folder (each a KITTI odometry layout with its ground truth), one path per line.
 kitti_clips() { for clip in "$data"/kitti-*; do [ -f "$clip/calib.txt" ] && echo "$clip"; done; true; }
 
-run_one() { # name sequence_dir front_end [config]
-    name="$1"; sequence="$2"; front_end="$3"; config="${4:-}"
+run_one() { # name sequence_dir front_end [config [override]]
+    name="$1"; sequence="$2"; front_end="$3"; config="${4:-}"; override="${5:-{\}}"
     dir="$out/$name-$front_end"
     mkdir -p "$dir"
     offline_config "$config" '{}' "$(front_end_override "$front_end")" > "$dir/config.json"
+    offline_config "$dir/config.json" '{}' "$override" > "$dir/config.json.tmp"
+    mv "$dir/config.json.tmp" "$dir/config.json"
     echo "accuracy: $name with $front_end"
     "$bin/kuupvod" --config "$dir/config.json" --replay "$sequence" --no-progress --trajectory "$dir/estimate.tum" \
         > "$dir/summary.txt"
@@ -215,7 +217,10 @@ case " $parts " in *" vo "*)
         done
     done
     for clip in $(kitti_clips); do
-        for front_end in orb klt; do run_one "$(basename "$clip")" "$clip" "$front_end" config/kitti.json; done
+        # The VO's own trajectory: config/kitti.json's metric scale is the scale table's.
+        for front_end in orb klt; do
+            run_one "$(basename "$clip")" "$clip" "$front_end" config/kitti.json '{"vo": {"scale": {"enabled": false}}}'
+        done
     done
 esac
 
