@@ -80,6 +80,9 @@ void set_scale_fields(const std::optional<vo::MetricOdometry>& scale, kuupvo::st
     message.slip_known = metric.slip.known;
     message.slip_ratio = static_cast<float>(metric.slip.ratio);
     message.slipping = metric.slip.slipping;
+    message.wheel_readings_rejected = static_cast<std::int64_t>(metric.wheel_readings_rejected);
+    message.scale_sources_disagree = metric.sources_disagree;
+    message.scale_disagreements = static_cast<std::int32_t>(metric.scale_disagreements);
 }
 
 }  // namespace kuupvo::daemon

@@ -129,6 +129,7 @@ void LoopReporter::publish_status(Timestamp now, DaemonState state) {
         message.rss_bytes = usage->rss_bytes;
     }
     set_scale_fields(last_scale_, message);
+    message.wheel_readings_rejected += static_cast<std::int64_t>(wheel_feed_rejected_);
     message.message = status_line(message, period_.fps(now));
     if (state == DaemonState::camera_lost && !capture_.link.detail.empty())
         message.message += "; camera: " + capture_.link.detail;

@@ -36,6 +36,8 @@ public:
     /// publication. The first one sends READY=1.
     void frame_processed(const vo::Odometry& odometry, const std::string& untracked_reason, double latency_ms,
                          Timestamp now);
+    /// The wheel readings the wheel feed left out so far (wheel_feed.hpp), added to the scale stage's count.
+    void set_wheel_feed_rejected(std::uint64_t rejected) { wheel_feed_rejected_ = rejected; }
     /// A failed LCM publication (counted, warned about at most every few seconds).
     void publish_failed(const std::string& message, Timestamp now);
 
@@ -73,6 +75,7 @@ private:
     int last_inliers_ = 0;
     std::string last_keyframe_rule_;
     std::optional<vo::MetricOdometry> last_scale_;
+    std::uint64_t wheel_feed_rejected_ = 0;
     std::uint64_t frames_awaiting_scale_ = 0;  ///< tracked frames withheld so far for want of a first scale
     std::optional<Timestamp> slip_started_;    ///< capture time of the first frame of the slip episode on
     Timestamp last_slip_frame_;                ///< capture time of the last frame seen slipping

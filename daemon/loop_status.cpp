@@ -59,9 +59,13 @@ std::string scale_text(const kuupvo::status_t& scale) {
     int n = std::snprintf(text, sizeof text, "; scale %.4g m/unit", scale.metres_per_vo_unit);
     if (sigma_known) n += std::snprintf(text + n, sizeof text - n, " +-%.1f %%", 100.0 * scale.scale_relative_sigma);
     n += std::snprintf(text + n, sizeof text - n, " %s, %s", kSourceNames[scale.scale_source],
-                       scale.scale_is_metric ? "metric" : "not metric yet");
+                       scale.scale_is_metric          ? "metric"
+                       : scale.scale_sources_disagree ? "not metric"
+                                                      : "not metric yet");
     if (scale.scale_held_s >= kMentionHeldAfterS)
         n += std::snprintf(text + n, sizeof text - n, ", held %.1f s", static_cast<double>(scale.scale_held_s));
+    if (scale.scale_sources_disagree)
+        n += std::snprintf(text + n, sizeof text - n, ", wheels disagree with the camera height");
     if (scale.slipping)
         std::snprintf(text + n, sizeof text - n, "; slipping %.0f %%", 100.0 * static_cast<double>(scale.slip_ratio));
     return text;

@@ -49,7 +49,7 @@ private:
 /// "tracking: 9.8 fps; 51 captured = 20 processed + 31 dropped; 20 overruns of 97.1 ms; 231.0 ms/frame, latency
 /// 262.5 ms; shedding 0",
 /// and once there is a scale "; scale 0.0408 m/unit +-0.9 % fused, metric", with ", held 3.2 s" through a turn or
-/// a stop and "; slipping 52 %" in a slip episode.
+/// a stop, ", wheels disagree with the camera height" while they do, and "; slipping 52 %" in a slip episode.
 std::string status_line(const kuupvo::status_t& status, double fps);
 
 }  // namespace kuupvo::daemon

@@ -38,7 +38,10 @@ void VoLoop::process(std::uint64_t ring_index) {
         reset_for_reconnect_at_ = capture_.reconnected_at;
     }
 
-    if (options_.wheels) options_.wheels->feed_until(frame_.capture_time, pipeline_);
+    if (options_.wheels) {
+        options_.wheels->feed_until(frame_.capture_time, pipeline_);
+        sinks_.reporter.set_wheel_feed_rejected(options_.wheels->rejected());
+    }
     const Timestamp started = clock_.now();
     const vo::Odometry& odometry = pipeline_.process(frame_);
     sinks_.trajectory.add(odometry);

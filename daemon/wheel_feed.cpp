@@ -48,7 +48,7 @@ Result<std::unique_ptr<WheelFeed>> WheelFeed::open(const WheelOdometryConfig& co
                 log::error(kLog, "wheel odometry off: " + receives.message());
                 return std::unique_ptr<WheelFeed>();
             }
-            return std::unique_ptr<WheelFeed>(new LcmWheelFeed(lcm->connection(), channel));
+            return std::unique_ptr<WheelFeed>(new LcmWheelFeed(lcm->connection(), channel, config.max_ahead_s));
         }
     }
     return std::unique_ptr<WheelFeed>();
@@ -58,9 +58,9 @@ void RecordedWheelFeed::feed_until(Timestamp frame_time, vo::Pipeline& pipeline)
     while (next_ < samples_.size() && samples_[next_].time <= frame_time) pipeline.add_wheel(samples_[next_++]);
 }
 
-void LcmWheelFeed::feed_until(Timestamp, vo::Pipeline& pipeline) {
+void LcmWheelFeed::feed_until(Timestamp frame_time, vo::Pipeline& pipeline) {
     // Live readings are handed on as they arrived: a reading just after the frame is extrapolated back to it.
-    subscriber_.poll();
+    subscriber_.poll(frame_time);
     for (const WheelOdometrySample& sample : subscriber_.take()) pipeline.add_wheel(sample);
 }
 

@@ -4,6 +4,7 @@
 // the pipeline's scale stage every reading up to that frame's time.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ inline constexpr std::array<config::Name<WheelOdometrySource>, 4> kWheelOdometry
 /// The "wheel_odometry" block; its meaning is in describe() below.
 struct WheelOdometryConfig {
     WheelOdometrySource source = WheelOdometrySource::automatic;
+    double max_ahead_s = 1.0;
 };
 
 template <class V>
@@ -37,6 +39,11 @@ void describe(V& v, WheelOdometryConfig& c) {
              config::Doc("`auto`: in replay the dataset's `wheel_odometry.txt` when it has one (else none), live the "
                          "LCM channel; `dataset`: the file, an error when it is missing; `lcm`: the LCM channel "
                          "(needs `lcm.enabled`); `none`: the scale comes from the camera height alone"));
+    v.field("max_ahead_s", c.max_ahead_s, config::Range<double>{0.001, 3600},
+            config::Doc("an LCM reading stamped more than this after the frame being processed is left out and "
+                        "counted (`wheel_readings_rejected` in VO_STATUS): a clock that is off, or a corrupt stamp, "
+                        "would otherwise make every later reading look old")
+                .unit("s"));
 }
 
 class WheelFeed {
@@ -51,6 +58,8 @@ public:
     virtual void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) = 0;
     /// For the log: where the readings come from.
     virtual std::string name() const = 0;
+    /// Readings the feed itself left out (stamped too far ahead); the scale stage counts its own.
+    virtual std::uint64_t rejected() const { return 0; }
 };
 
 /// Readings known in advance, as a replayed dataset has them.
@@ -70,9 +79,11 @@ private:
 /// Readings as they arrive on LCM.
 class LcmWheelFeed final : public WheelFeed {
 public:
-    LcmWheelFeed(lcm::LCM& lcm, const std::string& channel) : channel_(channel), subscriber_(lcm, channel) {}
+    LcmWheelFeed(lcm::LCM& lcm, const std::string& channel, double max_ahead_s)
+        : channel_(channel), subscriber_(lcm, channel, max_ahead_s) {}
     void feed_until(Timestamp frame_time, vo::Pipeline& pipeline) override;
     std::string name() const override { return "LCM channel " + channel_; }
+    std::uint64_t rejected() const override { return subscriber_.from_future(); }
 
 private:
     std::string channel_;

@@ -1,12 +1,16 @@
 #include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
 
 #include <cmath>
+#include <limits>
+
+#include "common/log.hpp"
 
 namespace kuupvo::ipc {
 
 std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometry_t& message,
                                                      const std::optional<WheelOdometrySample>& previous) {
     if (message.quality == kuupvo::wheel_odometry_t::QUALITY_INVALID) return std::nullopt;
+    if (message.utime < 0 || message.utime > std::numeric_limits<std::int64_t>::max() / 1000) return std::nullopt;
     const Timestamp time = Timestamp::from_ns(message.utime * 1000);
     if (message.distance_valid && std::isfinite(message.distance_m))
         return WheelOdometrySample{time, message.distance_m};
@@ -18,7 +22,8 @@ std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometr
     return WheelOdometrySample{time, previous->distance_m + std::abs(message.forward_velocity_mps) * dt};
 }
 
-WheelOdometrySubscriber::WheelOdometrySubscriber(lcm::LCM& lcm, const std::string& channel) : lcm_(lcm) {
+WheelOdometrySubscriber::WheelOdometrySubscriber(lcm::LCM& lcm, const std::string& channel, double max_ahead_s)
+    : lcm_(lcm), max_ahead_ns_(static_cast<std::int64_t>(max_ahead_s * 1e9)) {
     subscription_ = lcm_subscribe(lcm_.getUnderlyingLCM(), channel.c_str(), &WheelOdometrySubscriber::on_message, this);
 }
 
@@ -26,7 +31,8 @@ WheelOdometrySubscriber::~WheelOdometrySubscriber() {
     if (subscription_) lcm_unsubscribe(lcm_.getUnderlyingLCM(), subscription_);
 }
 
-void WheelOdometrySubscriber::poll() {
+void WheelOdometrySubscriber::poll(Timestamp now) {
+    now_ = now;
     while (lcm_.handleTimeout(0) > 0) {
     }
 }
@@ -48,6 +54,16 @@ void WheelOdometrySubscriber::on_message(const lcm_recv_buf_t* buffer, const cha
     const auto sample = wheel_sample_from(message, subscriber.last_);
     if (!sample) {
         ++subscriber.unusable_;
+        return;
+    }
+    if (sample->time.ns - subscriber.now_.ns > subscriber.max_ahead_ns_) {
+        ++subscriber.from_future_;
+        subscriber.future_warnings_.warn(
+            subscriber.now_.seconds(), "wheels",
+            log::str("wheel reading stamped ", sample->time.seconds(),
+                     " s left out: ", seconds_between(sample->time, subscriber.now_),
+                     " s after the frame (wheel_odometry.max_ahead_s); all are counted in VO_STATUS "
+                     "wheel_readings_rejected"));
         return;
     }
     subscriber.last_ = sample;

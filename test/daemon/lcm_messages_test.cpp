@@ -79,6 +79,9 @@ TEST_CASE("lcm messages: the scale stage in VO_STATUS and VO_SLIP, an unknown si
     metric.slip.slipping = true;
     metric.slip.wheel_distance_m = 1.25;
     metric.slip.visual_distance_m = 0.6;
+    metric.wheel_readings_rejected = 17;
+    metric.sources_disagree = true;
+    metric.scale_disagreements = 2;
     kuupvo::status_t status{};
     daemon::set_scale_fields(metric, status);
     CHECK(status.scale_is_metric);
@@ -91,6 +94,9 @@ TEST_CASE("lcm messages: the scale stage in VO_STATUS and VO_SLIP, an unknown si
     CHECK(status.slip_known);
     CHECK(status.slip_ratio == doctest::Approx(0.52));
     CHECK(status.slipping);
+    CHECK(status.wheel_readings_rejected == 17);
+    CHECK(status.scale_sources_disagree);
+    CHECK(status.scale_disagreements == 2);
 
     kuupvo::status_t before_any{};
     daemon::set_scale_fields(std::nullopt, before_any);

@@ -45,6 +45,15 @@ TEST_CASE("loop status: the STATUS= line mentions the scale once there is one, a
     status.slip_ratio = 0.52f;
     CHECK(daemon::status_line(status, 9.8) ==
           counts + "; scale 0.04081 m/unit +-0.9 % fused, metric, held 3.2 s; slipping 52 %");
+
+    status.scale_source = kuupvo::status_t::SCALE_SOURCE_CAMERA_HEIGHT;
+    status.scale_relative_sigma = 0.03f;
+    status.scale_is_metric = false;
+    status.scale_held_s = 0;
+    status.slipping = false;
+    status.scale_sources_disagree = true;
+    CHECK(daemon::status_line(status, 9.8) ==
+          counts + "; scale 0.04081 m/unit +-3.0 % camera height, not metric, wheels disagree with the camera height");
 }
 
 TEST_CASE("loop status: the daemon's state is the camera's when it is away, else the last frame's") {

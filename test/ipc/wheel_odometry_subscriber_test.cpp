@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <limits>
+
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
 #include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
 
@@ -48,7 +50,7 @@ TEST_CASE("wheel odometry subscriber: readings published on the channel arrive i
     auto publisher = kuupvo::ipc::LcmPublisher::create(config);
     REQUIRE_MESSAGE(publisher.ok(), publisher.message());
     lcm::LCM& lcm = (*publisher)->connection();
-    kuupvo::ipc::WheelOdometrySubscriber subscriber(lcm, config.channels.wheel_odometry);
+    kuupvo::ipc::WheelOdometrySubscriber subscriber(lcm, config.channels.wheel_odometry, 1.0);
     for (int i = 0; i < 3; ++i) {
         auto message = message_at(1.0 + 0.1 * i);
         message.distance_valid = true;
@@ -58,7 +60,7 @@ TEST_CASE("wheel odometry subscriber: readings published on the channel arrive i
     auto invalid = message_at(1.5);
     invalid.quality = kuupvo::wheel_odometry_t::QUALITY_INVALID;
     REQUIRE(lcm.publish(config.channels.wheel_odometry, &invalid) == 0);
-    subscriber.poll();
+    subscriber.poll(Timestamp::from_seconds(1.2));
     const std::vector<WheelOdometrySample> samples = subscriber.take();
     REQUIRE(samples.size() == 3);
     CHECK(samples[2].distance_m == doctest::Approx(0.04));
@@ -66,4 +68,45 @@ TEST_CASE("wheel odometry subscriber: readings published on the channel arrive i
     CHECK(subscriber.received() == 4);
     CHECK(subscriber.unusable() == 1);
     CHECK(subscriber.take().empty());
+}
+
+TEST_CASE(
+    "wheel odometry subscriber: a message stamped 31 years ahead is left out and counted, and the readings after "
+    "it are taken, velocity-only ones integrated from the last one taken") {
+    kuupvo::ipc::LcmConfig config;
+    config.url = "memq://";
+    auto publisher = kuupvo::ipc::LcmPublisher::create(config);
+    REQUIRE_MESSAGE(publisher.ok(), publisher.message());
+    lcm::LCM& lcm = (*publisher)->connection();
+    kuupvo::ipc::WheelOdometrySubscriber subscriber(lcm, config.channels.wheel_odometry, 1.0);
+    const auto publish_velocity = [&](double seconds) {
+        auto message = message_at(seconds);
+        message.velocity_valid = true;
+        message.forward_velocity_mps = 0.2;
+        REQUIRE(lcm.publish(config.channels.wheel_odometry, &message) == 0);
+    };
+    publish_velocity(100.0);
+    publish_velocity(100.0 + 31 * 365.25 * 86400);
+    publish_velocity(100.5);
+    publish_velocity(101.0);
+    // Within wheel_odometry.max_ahead_s of the frame: a reading that arrived just after it.
+    publish_velocity(101.9);
+    subscriber.poll(Timestamp::from_seconds(101.0));
+    const std::vector<WheelOdometrySample> samples = subscriber.take();
+    REQUIRE(samples.size() == 4);
+    CHECK(samples[1].distance_m == doctest::Approx(0.1));
+    CHECK(samples[3].distance_m == doctest::Approx(0.38));
+    CHECK(subscriber.from_future() == 1);
+    CHECK(subscriber.unusable() == 0);
+}
+
+TEST_CASE("wheel odometry message: a utime below 0 or beyond what a Timestamp holds in ns is left out") {
+    auto message = message_at(0);
+    message.distance_valid = true;
+    message.utime = -1;
+    CHECK_FALSE(wheel_sample_from(message, std::nullopt));
+    message.utime = std::numeric_limits<std::int64_t>::max();
+    CHECK_FALSE(wheel_sample_from(message, std::nullopt));
+    message.utime = std::numeric_limits<std::int64_t>::max() / 1000;
+    CHECK(wheel_sample_from(message, std::nullopt));
 }

@@ -41,6 +41,8 @@ struct WheelScaleConfig {
     double max_rotation_deg = 8;
     double max_extrapolation_s = 0.5;
     double uncertainty = 0.01;
+    double max_speed_mps = 5;
+    int restart_after_readings = 10;
 };
 
 template <class V>
@@ -57,6 +59,15 @@ void describe(V& v, WheelScaleConfig& c) {
             config::Doc("the wheel distance is extrapolated at most this far past the newest reading").unit("s"));
     v.field("uncertainty", c.uncertainty, config::Range<double>{0.001, 1},
             config::Doc("least relative uncertainty of the wheel scale (how well the wheel radius is known)"));
+    v.field("max_speed_mps", c.max_speed_mps, config::Range<double>{0.01, 1000},
+            config::Doc("a reading farther from the last than this speed allows is left out (and counted): a wrong "
+                        "unit (millimetres read as metres) or a corrupt message; slipping wheels spin faster than the "
+                        "rover drives, so leave a margin (KITTI's car: 40)")
+                .unit("m/s"));
+    v.field("restart_after_readings", c.restart_after_readings, config::Range<int>{2, 100000},
+            config::Doc("this many readings in a row left out, but consistent among themselves (newer, not going "
+                        "backwards, within `max_speed_mps`), start the wheel history afresh from them: a restarted "
+                        "encoder counter, or a wrong reading taken earlier that the later ones contradict"));
 }
 
 /// Fusing the measurements of the recent keyframes.
@@ -66,6 +77,7 @@ struct ScaleFusionConfig {
     double outlier_mads = 3.0;
     int min_measurements = 5;
     double metric_below = 0.04;
+    double disagreement_sigmas = 3;
 };
 
 template <class V>
@@ -86,6 +98,11 @@ void describe(V& v, ScaleFusionConfig& c) {
             config::Doc("inliers a source needs in the window before it counts towards `scale_is_metric`"));
     v.field("metric_below", c.metric_below, config::Range<double>{0.001, 1},
             config::Doc("`scale_is_metric` once the fused relative uncertainty is below this"));
+    v.field("disagreement_sigmas", c.disagreement_sigmas, config::Range<double>{1, 1000},
+            config::Doc("a wheel scale farther from the camera height's than this many of their combined (1-sigma) "
+                        "uncertainties is left out, logged and counted, and the scale is not called metric while it "
+                        "lasts: one of the two is wrong (a wheel radius or unit, a camera height), and only the wheels "
+                        "can be told to stay out"));
 }
 
 /// Wheel slip: the wheels turned farther than vision saw the rover move.

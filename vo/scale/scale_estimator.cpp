@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/log.hpp"
 #include "vo/motion/bearing_geometry.hpp"
 
 namespace kuupvo::vo {
 
 namespace {
+constexpr const char* kLog = "scale";
 /// Keyframes kept for wheel pairs: far more than any pair spans at min_distance_m.
 constexpr std::size_t kMaxKeyframeRecords = 200;
 
@@ -30,10 +32,14 @@ std::string_view scale_source_name(ScaleSource source) {
 ScaleEstimator::ScaleEstimator(const ScaleConfig& config)
     : config_(config),
       ground_(config.height, config.camera_pitch_down_deg),
-      wheels_(config.wheels.max_extrapolation_s),
+      wheels_(config.wheels),
       slip_(config.slip) {}
 
-bool ScaleEstimator::add_wheel(const WheelOdometrySample& sample) { return wheels_.add(sample); }
+bool ScaleEstimator::add_wheel(const WheelOdometrySample& sample) {
+    const WheelReading reading = wheels_.add(sample);
+    out_.wheel_readings_rejected = wheels_.rejected();
+    return reading == WheelReading::taken || reading == WheelReading::restarted;
+}
 
 void ScaleEstimator::start_over() {
     // A firewall reset starts a new map whose unit is only roughly the old one (the VO takes it from the recent
@@ -53,7 +59,7 @@ void ScaleEstimator::measure_wheels(const KeyframeRecord& newest) {
     bool slipped = newest.slip_since_previous;
     const double max_rotation = deg_to_rad(config_.wheels.max_rotation_deg);
     for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {
-        if (!it->wheel_m) return;
+        if (!it->wheel_m || it->wheel_epoch != newest.wheel_epoch) return;
         if ((it->T_w_c.inverse() * newest.T_w_c).rotation_angle() > max_rotation) return;
         const double wheel_m = *newest.wheel_m - *it->wheel_m;
         if (wheel_m >= config_.wheels.min_distance_m) {
@@ -67,7 +73,7 @@ void ScaleEstimator::measure_wheels(const KeyframeRecord& newest) {
 
 void ScaleEstimator::measure_at_keyframe(const Odometry& odometry) {
     KeyframeRecord record{odometry.capture_time, odometry.T_w_c, wheels_.distance_at(odometry.capture_time),
-                          slip_since_keyframe_};
+                          wheels_.epoch(), slip_since_keyframe_};
     slip_since_keyframe_ = false;
     const std::size_t measurements_before = ground_heights_.size() + wheel_scales_.size();
     if (config_.height.enabled) {
@@ -99,7 +105,8 @@ void ScaleEstimator::fuse() {
     };
     RobustEstimate height = robust_estimate(values(ground_heights_), f.outlier_mads, config_.height.uncertainty);
     if (height.inliers > 0) height.value = 1 / height.value;  // VO units per metre -> metres per VO unit
-    const RobustEstimate wheels = robust_estimate(values(wheel_scales_), f.outlier_mads, config_.wheels.uncertainty);
+    RobustEstimate wheels = robust_estimate(values(wheel_scales_), f.outlier_mads, config_.wheels.uncertainty);
+    if (!wheels_agree_with_height(height, wheels)) wheels = RobustEstimate{};
     out_.height_measurements = height.inliers;
     out_.wheel_measurements = wheels.inliers;
     const bool height_counts = height.inliers >= f.min_measurements;
@@ -123,6 +130,37 @@ void ScaleEstimator::fuse() {
         out_.source = wheels.inliers > 0 ? ScaleSource::wheels : ScaleSource::camera_height;
     }
     // No measurement in the window: the last scale holds.
+}
+
+bool ScaleEstimator::wheels_agree_with_height(const RobustEstimate& height, const RobustEstimate& wheels) {
+    // Only two sources that both have measurements can be compared; the episode's state holds until they can be.
+    if (height.inliers == 0 || wheels.inliers == 0) return !sources_disagree_;
+    // A source with fewer measurements than it needs to count is judged by the spread of one measurement rather
+    // than by its window's standard error, so that an early, noisy ground plane does not throw out good wheels.
+    const auto sigma = [&](const RobustEstimate& estimate) {
+        const int needed = config_.fusion.min_measurements;
+        return estimate.inliers >= needed
+                   ? estimate.relative_sigma
+                   : estimate.relative_sigma * std::sqrt(static_cast<double>(needed) / estimate.inliers);
+    };
+    const double combined = std::hypot(sigma(height), sigma(wheels));
+    const double difference = std::abs(wheels.value - height.value) / height.value;
+    const bool agree = difference <= config_.fusion.disagreement_sigmas * combined;
+    if (agree == !sources_disagree_) return agree;
+    sources_disagree_ = !agree;
+    if (sources_disagree_) {
+        ++out_.scale_disagreements;
+        log::warn(kLog,
+                  log::str("wheel scale ", wheels.value, " m per VO unit (+-", 100 * sigma(wheels), " %, ",
+                           wheels.inliers, " measurements) disagrees with the camera height's ", height.value, " (+-",
+                           100 * sigma(height), " %, ", height.inliers, " measurements) by ", 100 * difference,
+                           " %: the wheels are left out and the scale is not metric until "
+                           "they agree (a wheel unit or radius, or vo.scale.camera_height_m, is wrong)"));
+    } else {
+        log::info(kLog, log::str("wheel scale ", wheels.value, " m per VO unit agrees with the camera height's ",
+                                 height.value, " again (", 100 * difference, " % apart)"));
+    }
+    return agree;
 }
 
 void ScaleEstimator::integrate(const Odometry& odometry) {
@@ -158,18 +196,21 @@ const MetricOdometry& ScaleEstimator::update(const Odometry& odometry) {
         } else if (odometry.has_pose && keyframes_.empty()) {
             // The first pose is the origin the map initialises from: the first wheel pair starts there.
             keyframes_.push_back(KeyframeRecord{odometry.capture_time, odometry.T_w_c,
-                                                wheels_.distance_at(odometry.capture_time), false});
+                                                wheels_.distance_at(odometry.capture_time), wheels_.epoch(), false});
         }
     }
     integrate(odometry);
     out_.metres_per_unit = scale_.value_or(1.0);
     out_.relative_sigma = relative_sigma_;
     out_.held_s = last_measured_ ? seconds_between(odometry.capture_time, *last_measured_) : 0.0;
-    out_.scale_is_metric = config_.enabled && scale_ && relative_sigma_ <= config_.fusion.metric_below;
+    out_.sources_disagree = sources_disagree_;
+    out_.scale_is_metric =
+        config_.enabled && scale_ && relative_sigma_ <= config_.fusion.metric_below && !sources_disagree_;
 
     // Slip compares metres with the wheels: not while the pose waits for a measured scale, nor in VO units.
+    // Nor while the wheels disagree with the camera height: one of the two is wrong, and so would be the ratio.
     if (config_.enabled && config_.slip.enabled && tracked && !wheels_.empty() && out_.has_pose &&
-        out_.source != ScaleSource::none) {
+        out_.source != ScaleSource::none && !sources_disagree_) {
         const SlipEstimate& slip = slip_.update(odometry.capture_time, out_.T_w_c.translation(), wheels_);
         if (slip.slipping || (slip.known && slip.ratio > config_.slip.clear_ratio)) slip_since_keyframe_ = true;
     }

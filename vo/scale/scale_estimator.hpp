@@ -5,7 +5,10 @@
 //                  mounting height: needs no other sensor;
 //   wheels         at every keyframe, the wheel distance since an earlier keyframe against the VO's distance,
 //                  leaving out pairs that turned (the camera swings around the turning centre) or slipped.
-// Each source's window gives a robust mean and its uncertainty; the two are fused by inverse variance. Between
+// Each source's window gives a robust mean and its uncertainty; the two are fused by inverse variance, unless
+// they disagree by more than vo.scale.fusion.disagreement_sigmas of their combined uncertainty: then one of them
+// is wrong (a wheel unit or radius, a camera height), the camera height alone is used, the episode is logged with
+// both values and counted, and the scale is not called metric until they agree again. Between
 // keyframes (and through in-place turns, which make none) the last scale holds. Once the fused uncertainty is
 // small enough, scale_is_metric turns on.
 //
@@ -43,7 +46,8 @@ class ScaleEstimator {
 public:
     explicit ScaleEstimator(const ScaleConfig& config);
 
-    /// A wheel reading; false (left out, counted) when it is older than the last or not finite.
+    /// A wheel reading; false (left out, counted) when it is not finite or inconsistent with the newest one taken
+    /// (wheel_distance.hpp: older, going backwards, beyond the top speed).
     bool add_wheel(const WheelOdometrySample& sample);
     /// The metric version of the VO's output for one frame. Call it for every processed frame, in order.
     const MetricOdometry& update(const Odometry& odometry);
@@ -58,12 +62,15 @@ private:
         Timestamp time;
         Pose T_w_c;                        // VO units
         std::optional<double> wheel_m;     // wheel distance then
+        std::uint64_t wheel_epoch = 0;     // of the wheel history: distances of different epochs do not compare
         bool slip_since_previous = false;  // a slip episode was on between the previous keyframe and this one
     };
     void start_over();
     void measure_at_keyframe(const Odometry& odometry);
     void measure_wheels(const KeyframeRecord& newest);
     void fuse();
+    /// Whether the wheel scale agrees with the camera height's (both have measurements), and the episode's log.
+    bool wheels_agree_with_height(const RobustEstimate& height, const RobustEstimate& wheels);
     void integrate(const Odometry& odometry);
 
     ScaleConfig config_;
@@ -89,6 +96,7 @@ private:
     std::optional<double> scale_;             // m per VO unit, once any source gave one
     std::optional<Timestamp> last_measured_;  // the newest keyframe that added a measurement
     double relative_sigma_ = std::numeric_limits<double>::infinity();
+    bool sources_disagree_ = false;
     std::optional<Eigen::Vector3d> last_vo_position_;              // of the last frame with a pose
     Eigen::Vector3d metric_position_ = Eigen::Vector3d::Zero();    // committed at known scales
     Eigen::Vector3d pending_vo_motion_ = Eigen::Vector3d::Zero();  // VO motion before any scale was known

@@ -58,18 +58,20 @@ TEST_CASE("ground plane: too few points or a plane tilted beyond max_tilt_deg gi
 }
 
 TEST_CASE("wheel distance: interpolated between readings, extrapolated only up to the limit, old readings refused") {
-    vo::WheelDistanceHistory wheels(0.5);
+    vo::WheelScaleConfig config;
+    config.max_extrapolation_s = 0.5;
+    vo::WheelDistanceHistory wheels(config);
     CHECK_FALSE(wheels.distance_at(Timestamp::from_seconds(1)));
-    REQUIRE(wheels.add({Timestamp::from_seconds(1.0), 2.0}));
-    REQUIRE(wheels.add({Timestamp::from_seconds(2.0), 3.0}));
-    CHECK_FALSE(wheels.add({Timestamp::from_seconds(2.0), 3.5}));
-    CHECK_FALSE(wheels.add({Timestamp::from_seconds(3.0), std::nan("")}));
+    REQUIRE(wheels.add({Timestamp::from_seconds(1.0), 2.0}) == vo::WheelReading::taken);
+    REQUIRE(wheels.add({Timestamp::from_seconds(2.0), 3.0}) == vo::WheelReading::taken);
+    CHECK(wheels.add({Timestamp::from_seconds(2.0), 3.5}) == vo::WheelReading::not_newer);
+    CHECK(wheels.add({Timestamp::from_seconds(3.0), std::nan("")}) == vo::WheelReading::not_finite);
     CHECK(wheels.rejected() == 2);
     CHECK(*wheels.distance_at(Timestamp::from_seconds(1.25)) == doctest::Approx(2.25));
     CHECK(*wheels.distance_at(Timestamp::from_seconds(2.4)) == doctest::Approx(3.4));
     CHECK_FALSE(wheels.distance_at(Timestamp::from_seconds(2.6)));
     CHECK_FALSE(wheels.distance_at(Timestamp::from_seconds(0.5)));
-    REQUIRE(wheels.add({Timestamp::from_seconds(3.0), 3.0}));
+    REQUIRE(wheels.add({Timestamp::from_seconds(3.0), 3.0}) == vo::WheelReading::taken);
     wheels.forget_before(Timestamp::from_seconds(2.5));
     CHECK_FALSE(wheels.distance_at(Timestamp::from_seconds(1.5)));
     CHECK(*wheels.distance_at(Timestamp::from_seconds(2.5)) == doctest::Approx(3.0));

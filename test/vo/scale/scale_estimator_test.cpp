@@ -27,6 +27,16 @@ struct SimulatedRun {
     bool metric_at_end = false;
     double longest_held_s = 0;          ///< the longest the scale went without a new measurement
     double longest_held_driving_s = 0;  ///< the same, counted only at frames while the rover drives straight
+    int metric_frames = 0;              ///< frames whose scale was called metric
+};
+
+/// What the wheel readings say, against what the wheels measured.
+enum class WheelFault {
+    none,
+    millimetres_as_metres,  ///< every distance 1000 times too large
+    doubled,                ///< twice the distance (a wheel radius entered as the diameter)
+    sign_interleaved,       ///< every other reading negated: d, -d, d, -d ...
+    one_from_the_future,    ///< one extra reading, a quarter into the drive, stamped 31 years ahead
 };
 
 synth::SynthParams drive_params(int frames) {
@@ -41,12 +51,13 @@ synth::SynthParams drive_params(int frames) {
 }
 
 /// The run of the estimator over the simulated VO of `params`' drive; `wheels` false: camera height only.
-SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
+SimulatedRun simulate(const synth::SynthParams& params, bool wheels, WheelFault fault = WheelFault::none,
+                      const vo::ScaleConfig& config = {}) {  // defaults: 0.4 m, 15 degrees down, as kuupvo-synth
+
     auto sequence = synth::Sequence::create(params);
     REQUIRE_MESSAGE(sequence.ok(), sequence.message());
     const synth::Sequence& seq = **sequence;
     const std::vector<double> wheel_m = seq.wheel_odometry();
-    vo::ScaleConfig config;  // defaults: 0.4 m, 15 degrees down, as kuupvo-synth mounts its camera
     vo::ScaleEstimator estimator(config);
     std::mt19937 random(7);
     std::normal_distribution<double> unit(0.0, 1.0);
@@ -64,7 +75,18 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
     for (int k = 0; k < seq.frames(); ++k) {
         const double t = seq.time(k);
         const Timestamp stamp = Timestamp::from_seconds(t);
-        if (wheels) estimator.add_wheel(WheelOdometrySample{stamp, wheel_m[static_cast<std::size_t>(k)]});
+        if (wheels) {
+            const double measured = wheel_m[static_cast<std::size_t>(k)];
+            double reported = measured;
+            if (fault == WheelFault::millimetres_as_metres) reported = 1000 * measured;
+            if (fault == WheelFault::doubled) reported = 2 * measured;
+            if (fault == WheelFault::sign_interleaved && k % 2 == 1) reported = -measured;
+            estimator.add_wheel(WheelOdometrySample{stamp, reported});
+            if (fault == WheelFault::one_from_the_future && k == seq.frames() / 4) {
+                const double years_31_s = 31 * 365.25 * 86400;
+                estimator.add_wheel(WheelOdometrySample{Timestamp::from_seconds(t + years_31_s), measured});
+            }
+        }
         const Pose truth = T_0w * seq.camera_pose(t);
         run.reference.poses.push_back(truth);
         run.reference.stamps.push_back(stamp);
@@ -117,6 +139,7 @@ SimulatedRun simulate(const synth::SynthParams& params, bool wheels) {
         run.longest_held_s = std::max(run.longest_held_s, metric.held_s);
         if (!turning && frames_since_keyframe == 0)
             run.longest_held_driving_s = std::max(run.longest_held_driving_s, metric.held_s);
+        if (metric.scale_is_metric) ++run.metric_frames;
         run.estimate.poses.push_back(metric.T_w_c);
         run.estimate.stamps.push_back(stamp);
         slips.add(t, metric.slip.slipping);
@@ -174,6 +197,92 @@ TEST_CASE(
     CHECK(height.last.scale_is_metric);
     REQUIRE(!fused.true_slips.empty());
     test::check_slips_found_within_1s(fused.true_slips, fused.detected_slips);
+}
+
+/// The ATE (SE3) [m] of a run, and the path's length into `path`.
+double ate_m(const SimulatedRun& run, double& path) { return ate_share_of_path(run, &path) * path; }
+
+TEST_CASE(
+    "scale estimator: wheels reporting millimetres as metres (1000x) are left out as faster than "
+    "vo.scale.wheels.max_speed_mps, and, with the top speed out of the way, by the cross-check with the camera "
+    "height: the path is as good as with the camera height alone") {
+    const synth::SynthParams params = drive_params(1200);
+    double path = 0;
+    const double height_alone = ate_m(simulate(params, false), path);
+    const SimulatedRun run = simulate(params, true, WheelFault::millimetres_as_metres);
+    const double ate = ate_m(run, path);
+    vo::ScaleConfig fast;
+    fast.wheels.max_speed_mps = 1000;
+    const SimulatedRun crosschecked = simulate(params, true, WheelFault::millimetres_as_metres, fast);
+    const double crosschecked_ate = ate_m(crosschecked, path);
+    MESSAGE("1000x wheels: ATE " << ate << " m (top speed), " << crosschecked_ate << " m (cross-check) on " << path
+                                 << " m; the camera height alone " << height_alone << " m; "
+                                 << run.last.wheel_readings_rejected << " readings left out; metric at "
+                                 << run.metric_frames << " and " << crosschecked.metric_frames << " frames");
+    CHECK(ate <= 1.2 * height_alone);
+    CHECK(crosschecked_ate <= 1.2 * height_alone);
+    CHECK(run.last.source == vo::ScaleSource::camera_height);
+    CHECK(crosschecked.last.source == vo::ScaleSource::camera_height);
+    // At 0.2 m/s, 200 m/s by the wheels: the readings while driving are left out (in the turns the distance
+    // stands still, and ten of them in a row restart the history, to be left out again as the rover drives on).
+    CHECK(run.last.wheel_readings_rejected >= 800);
+    CHECK(crosschecked.last.wheel_readings_rejected == 0);
+    CHECK(crosschecked.last.sources_disagree);
+    CHECK(crosschecked.last.scale_disagreements == 1);
+    CHECK_FALSE(crosschecked.last.scale_is_metric);
+    CHECK(crosschecked.metric_frames == 0);
+}
+
+TEST_CASE(
+    "scale estimator: wheels reporting twice the distance disagree with the camera height: left out, never "
+    "metric, the path as good as with the camera height alone, no slip") {
+    const synth::SynthParams params = drive_params(1200);
+    double path = 0;
+    const double height_alone = ate_m(simulate(params, false), path);
+    const SimulatedRun run = simulate(params, true, WheelFault::doubled);
+    const double ate = ate_m(run, path);
+    MESSAGE("2x wheels: ATE " << ate << " m on " << path << " m; the camera height alone " << height_alone
+                              << " m; metric at " << run.metric_frames << " frames; " << run.detected_slips.size()
+                              << " slip episodes");
+    CHECK(ate <= 1.2 * height_alone);
+    CHECK(run.last.source == vo::ScaleSource::camera_height);
+    CHECK(run.last.sources_disagree);
+    CHECK(run.last.scale_disagreements == 1);
+    CHECK(run.metric_frames == 0);
+    CHECK(run.detected_slips.empty());
+}
+
+TEST_CASE(
+    "scale estimator: readings d and -d interleaved: the ones going backwards are left out and counted, the "
+    "rest fuse as usual") {
+    const SimulatedRun run = simulate(drive_params(1200), true, WheelFault::sign_interleaved);
+    double path = 0;
+    const double ate = ate_m(run, path);
+    MESSAGE("d/-d wheels: ATE " << ate << " m on " << path << " m; " << run.last.wheel_readings_rejected
+                                << " readings left out");
+    CHECK(ate <= 0.02 * path);
+    CHECK(run.last.source == vo::ScaleSource::fused);
+    CHECK(run.last.scale_is_metric);
+    // Every odd reading of the 1200.
+    CHECK(run.last.wheel_readings_rejected == 600);
+}
+
+TEST_CASE(
+    "scale estimator: one reading stamped 31 years ahead costs vo.scale.wheels.restart_after_readings "
+    "readings, not the rest of the drive: the wheels fuse and slips are found after it") {
+    const SimulatedRun run = simulate(drive_params(1200), true, WheelFault::one_from_the_future);
+    double path = 0;
+    const double ate = ate_m(run, path);
+    MESSAGE("a reading 31 years ahead: ATE " << ate << " m on " << path << " m; " << run.last.wheel_readings_rejected
+                                             << " readings left out; " << run.detected_slips.size() << " of "
+                                             << run.true_slips.size() << " slip episodes found");
+    CHECK(ate <= 0.02 * path);
+    CHECK(run.last.source == vo::ScaleSource::fused);
+    CHECK(run.last.scale_is_metric);
+    // It is taken (nothing in the estimator knows the time); the nine after it are left out as not newer, and the
+    // tenth restarts the history from them.
+    CHECK(run.last.wheel_readings_rejected == 9);
+    test::check_slips_found_within_1s(run.true_slips, run.detected_slips);
 }
 
 TEST_CASE(
