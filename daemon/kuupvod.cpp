@@ -25,6 +25,8 @@ constexpr const char* kLog = "kuupvod";
 constexpr std::chrono::milliseconds kIdleWait{20};
 /// A ring whose writer has shown no sign of life for this long is free to take over.
 constexpr std::int64_t kRingWriterTimeoutNs = 1'000'000'000;
+/// How often --summary-json is written while the daemon runs, so that an abnormal end leaves a recent one.
+constexpr std::int64_t kSummaryPeriodNs = 5'000'000'000;
 
 std::string joined(const std::vector<std::string>& items) {
     std::string out;
@@ -200,6 +202,26 @@ RunResults Kuupvod::run() {
               log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)], " through the frame ring ",
                        config_.frame_ring.name, "; budget ", budget_->budget_ms(), " ms per frame"));
 
+    // Outputs of an earlier run are replaced before the first frame, never left to be taken for this one's.
+    if (const std::string& file = command_line_.trajectory_file; !file.empty()) {
+        if (auto streaming = results.trajectory.stream_to(file, command_line_.trajectory_format); !streaming) {
+            results.end = streaming;
+            return results;
+        }
+    }
+    results.summary.set_source(source_name, {});
+    Timestamp summary_written = clock_.now();
+    const auto write_summary = [&] {
+        if (command_line_.summary_json_file.empty()) return;
+        results.summary.set_loop(budget_->counters(), budget_->budget_ms());
+        if (config_.vo.scale.enabled)
+            results.summary.set_scale(reporter.last_scale(), wheels_ ? wheels_->name() : std::string());
+        if (auto written = results.summary.write_json(command_line_.summary_json_file); !written)
+            log::error(kLog, written.message());
+        summary_written = clock_.now();
+    };
+    write_summary();
+
     FrameHandoff handoff;
     ProgressBar progress("frames", command_line_.progress);
     // The run's CPU and wall time count from here: opening the source and building the pipeline are not the loop's.
@@ -221,6 +243,7 @@ RunResults Kuupvod::run() {
         if (processed) handoff.taken(loop.frames_consumed());
         reporter.tick(clock_.now());
         progress.update(static_cast<std::uint64_t>(budget_->counters().captured), total_frames);
+        if (clock_.now().ns - summary_written.ns >= kSummaryPeriodNs) write_summary();
         if (!processed) {
             if (capture_state.finished) break;
             handoff.wait_written(loop.frames_consumed(), kIdleWait);
@@ -237,6 +260,7 @@ RunResults Kuupvod::run() {
     if (config_.vo.scale.enabled) summary.set_scale(reporter.last_scale(), wheels_ ? wheels_->name() : std::string());
     summary.set_process({seconds_between(clock_.now(), loop_started), process_cpu_seconds() - cpu_seconds_at_start,
                          process_peak_rss_bytes()});
+    summary.set_complete();
     results.end = handoff.state().end;
     return results;
 }

@@ -46,25 +46,27 @@ int main(int argc, char** argv) {
 
     auto kuupvod = daemon::Kuupvod::create(std::move(*config), *command_line, monotonic_clock());
     if (!kuupvod) return fail(kuupvod.message());
-    const daemon::RunResults results = (*kuupvod)->run();
+    daemon::RunResults results = (*kuupvod)->run();
 
     int code = 0;
     if (!results.end) code = fail(results.end.message());
     const std::string& trajectory_file = command_line->trajectory_file;
     const std::size_t lines = results.trajectory.lines(command_line->trajectory_format);
+    // The trajectory went to its file as the poses came; what a failed write (a full disk) missed is written
+    // again here, whole.
+    if (auto streamed = results.trajectory.finish_stream(); !streamed) {
+        log::warn("kuupvod", streamed.message() + ": writing " + trajectory_file + " again");
+        if (auto written = results.trajectory.write(trajectory_file, command_line->trajectory_format); !written)
+            code = fail(written.message());
+    }
     if (!trajectory_file.empty() && lines == 0) {
         // Stopped before the VO initialised, or it never did: the summary says so; no empty file is left behind.
-        log::warn("kuupvod", "no processed frame has a pose: nothing written to " + trajectory_file);
+        log::warn("kuupvod", "no processed frame has a pose: no " + trajectory_file + " written");
     } else if (!trajectory_file.empty()) {
-        if (auto written = results.trajectory.write(trajectory_file, command_line->trajectory_format); !written) {
-            code = fail(written.message());
-        } else {
-            log::info("kuupvod", log::str("wrote ", lines, " poses to ", trajectory_file));
-        }
+        log::info("kuupvod", log::str("wrote ", lines, " poses to ", trajectory_file));
     }
     if (const std::string& file = command_line->summary_json_file; !file.empty()) {
-        if (auto written = write_text_file(file, results.summary.to_json().dump(2) + "\n"); !written)
-            code = fail(written.message());
+        if (auto written = results.summary.write_json(file); !written) code = fail(written.message());
     }
     std::fputs(results.summary.report().c_str(), stdout);
     return code;

@@ -1,9 +1,13 @@
 #include "daemon/run_summary.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
+
+#include "common/text_file.hpp"
 
 namespace kuupvo::daemon {
 
@@ -168,6 +172,7 @@ nlohmann::ordered_json stats_json(const SampleStats& s) {
 
 nlohmann::ordered_json RunSummary::to_json() const {
     nlohmann::ordered_json j;
+    j["complete"] = complete_;
     j["source"] = source_;
     j["loop"] = {{"captured", loop_.captured},
                  {"processed", loop_.processed},
@@ -198,13 +203,30 @@ nlohmann::ordered_json RunSummary::to_json() const {
                       {"scale_is_metric", scale_->scale_is_metric},
                       {"source", std::string(vo::scale_source_name(scale_->source))},
                       {"relative_sigma", scale_->relative_sigma},
-                      {"wheel_odometry", wheel_source_}};
+                      {"wheel_odometry", wheel_source_},
+                      {"wheel_readings_rejected", scale_->wheel_readings_rejected},
+                      {"disagreements_with_camera_height", scale_->scale_disagreements}};
         nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
         for (const auto& [start, end] : slip_episodes_)
             episodes.push_back({{"start_s", start.seconds()}, {"end_s", end.seconds()}});
         j["scale"]["slip_episodes"] = episodes;
     }
     return j;
+}
+
+}  // namespace kuupvo::daemon
+
+namespace kuupvo::daemon {
+
+Status RunSummary::write_json(const std::string& file) const {
+    const std::string temporary = file + ".tmp";
+    if (auto written = write_text_file(temporary, to_json().dump(2) + "\n"); !written) return written;
+    if (std::rename(temporary.c_str(), file.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        std::remove(temporary.c_str());
+        return make_error("cannot write " + file + ": " + why);
+    }
+    return {};
 }
 
 }  // namespace kuupvo::daemon

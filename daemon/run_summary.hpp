@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/frame_source.hpp"
+#include "common/result.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/process_stats.hpp"
 #include "vo/pipeline.hpp"
@@ -70,6 +71,13 @@ public:
     SampleStats stage_stats(vo::Stage stage) const { return stage_ms_[static_cast<std::size_t>(stage)].stats(); }
     SampleStats latency_stats() const { return latency_ms_.stats(); }
 
+    /// The run has ended: to_json() says "complete": true from now on (a summary written while it runs says false,
+    /// and its source counters are not filled in yet).
+    void set_complete() { complete_ = true; }
+    /// to_json() into `file`, replacing it at once (a temporary file beside it, renamed), so a reader never sees
+    /// half a summary, even when the process dies while writing.
+    Status write_json(const std::string& file) const;
+
     /// A readable multi-line report.
     std::string report() const;
     /// Everything in the report, as JSON with units in the key names.
@@ -93,6 +101,7 @@ private:
     std::optional<vo::MetricOdometry> scale_;
     std::string wheel_source_;
     std::vector<std::pair<Timestamp, Timestamp>> slip_episodes_;
+    bool complete_ = false;
 };
 
 }  // namespace kuupvo::daemon

@@ -284,30 +284,58 @@ Result<Trajectory> read_trajectory(const std::string& file, TrajectoryFormat for
     return make_error(file + ": unknown trajectory format");
 }
 
-Status write_tum(const std::string& file, const Trajectory& trajectory) {
-    auto out = open_for_writing(file, trajectory, true);
+std::string_view trajectory_header(TrajectoryFormat format) {
+    switch (format) {
+        case TrajectoryFormat::tum: return "# timestamp tx ty tz qx qy qz qw\n";
+        case TrajectoryFormat::kitti: return "";
+        case TrajectoryFormat::euroc: return "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
+    }
+    return "";
+}
+
+std::string trajectory_line(TrajectoryFormat format, Timestamp stamp, const Pose& T_w_b) {
+    std::ostringstream out;
+    out.precision(17);
+    const Eigen::Vector3d& p = T_w_b.translation();
+    const Eigen::Quaterniond& q = T_w_b.rotation();
+    switch (format) {
+        case TrajectoryFormat::tum:
+            out << seconds_text(stamp) << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y()
+                << ' ' << q.z() << ' ' << q.w() << '\n';
+            break;
+        case TrajectoryFormat::kitti: {
+            const Eigen::Matrix<double, 3, 4> Rt = T_w_b.matrix3x4();
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 4; ++c) out << Rt(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
+            break;
+        }
+        case TrajectoryFormat::euroc:
+            out << stamp.ns << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ',' << q.x() << ','
+                << q.y() << ',' << q.z() << '\n';
+            break;
+    }
+    return out.str();
+}
+
+namespace {
+Status write_lines(const std::string& file, const Trajectory& trajectory, TrajectoryFormat format, bool needs_stamps) {
+    auto out = open_for_writing(file, trajectory, needs_stamps);
     if (!out) return out.error();
-    out->precision(17);
-    *out << "# timestamp tx ty tz qx qy qz qw\n";
+    *out << trajectory_header(format);
     for (std::size_t i = 0; i < trajectory.size(); ++i) {
-        const Eigen::Vector3d& p = trajectory.poses[i].translation();
-        const Eigen::Quaterniond& q = trajectory.poses[i].rotation();
-        *out << seconds_text(trajectory.stamps[i]) << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x()
-             << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+        const Timestamp stamp = i < trajectory.stamps.size() ? trajectory.stamps[i] : Timestamp{};
+        *out << trajectory_line(format, stamp, trajectory.poses[i]);
     }
     return finish(*out, file);
 }
+}  // namespace
+
+Status write_tum(const std::string& file, const Trajectory& trajectory) {
+    return write_lines(file, trajectory, TrajectoryFormat::tum, true);
+}
 
 Status write_kitti(const std::string& poses_file, const Trajectory& trajectory, const std::string& times_file) {
-    auto out = open_for_writing(poses_file, trajectory, !times_file.empty());
-    if (!out) return out.error();
-    out->precision(17);
-    for (const Pose& T_w_b : trajectory.poses) {
-        const Eigen::Matrix<double, 3, 4> Rt = T_w_b.matrix3x4();
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) *out << Rt(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
-    }
-    if (Status s = finish(*out, poses_file); !s) return s;
+    if (Status s = write_lines(poses_file, trajectory, TrajectoryFormat::kitti, !times_file.empty()); !s) return s;
     if (times_file.empty()) return {};
     std::ofstream times(times_file);
     if (!times) return make_error(times_file + ": cannot open for writing");
@@ -316,17 +344,7 @@ Status write_kitti(const std::string& poses_file, const Trajectory& trajectory, 
 }
 
 Status write_euroc_csv(const std::string& file, const Trajectory& trajectory) {
-    auto out = open_for_writing(file, trajectory, true);
-    if (!out) return out.error();
-    out->precision(17);
-    *out << "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
-    for (std::size_t i = 0; i < trajectory.size(); ++i) {
-        const Eigen::Vector3d& p = trajectory.poses[i].translation();
-        const Eigen::Quaterniond& q = trajectory.poses[i].rotation();
-        *out << trajectory.stamps[i].ns << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ',' << q.x()
-             << ',' << q.y() << ',' << q.z() << '\n';
-    }
-    return finish(*out, file);
+    return write_lines(file, trajectory, TrajectoryFormat::euroc, true);
 }
 
 }  // namespace kuupvo

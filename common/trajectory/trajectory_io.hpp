@@ -42,4 +42,9 @@ Status write_kitti(const std::string& poses_file, const Trajectory& trajectory, 
 /// Writes the 8-column pose part.
 Status write_euroc_csv(const std::string& file, const Trajectory& trajectory);
 
+/// What the writers print, piece by piece, for a file written as poses come: the header lines a file of `format`
+/// starts with (none for KITTI), and one pose's line (KITTI's has no stamp), newlines included.
+std::string_view trajectory_header(TrajectoryFormat format);
+std::string trajectory_line(TrajectoryFormat format, Timestamp stamp, const Pose& T_w_b);
+
 }  // namespace kuupvo

@@ -94,6 +94,46 @@ int count_of(const std::vector<std::string>& messages, const std::string& prefix
 }  // namespace
 
 TEST_CASE(
+    "kuupvod: SIGKILL mid-replay leaves the trajectory of the frames processed so far, parseable, and a summary "
+    "JSON; the files of an earlier run were replaced at the start" *
+    doctest::skip(!kHaveKitti)) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("sigkill");
+    // As in the SIGTERM test: the folder at 2 frames a second, so that the kill surely comes mid-run.
+    const nlohmann::json slow_folder = {{"replay", {{"format", "folder"}, {"fps", 2.0}}},
+                                        {"camera", {{"width", 1226}, {"height", 370}}},
+                                        {"lcm", {{"enabled", false}}}};
+    const std::string config = write_config(dir, ring, "memq://", slow_folder);
+    const std::string trajectory = dir.file("estimate.tum"), summary = dir.file("summary.json");
+    kuupvo::test::write_file(trajectory, "0 an older run's trajectory\n");
+    kuupvo::test::write_file(summary, "{\"older\": true}\n");
+    ChildProcess kuupvod(kuupvod_replay(config, kitti_image_folder(dir),
+                                        {"--trajectory", trajectory, "--summary-json", summary}),
+                         dir.file("stdout"), dir.file("stderr"));
+    // Wait (a minute at most, for a slow build) until a few poses are out.
+    std::size_t poses_seen = 0;
+    for (int wait = 0; wait < 600 && poses_seen < 4; ++wait) {
+        usleep(100'000);
+        auto so_far = kuupvo::read_trajectory(trajectory, kuupvo::TrajectoryFormat::tum);
+        if (so_far) poses_seen = so_far->size();
+    }
+    REQUIRE_MESSAGE(poses_seen >= 4, read_text(dir.file("stderr")));
+    REQUIRE(kuupvod.send(SIGKILL));
+    CHECK_FALSE(kuupvod.wait_exit(10.0));
+    CHECK(kuupvod.killed_by() == SIGKILL);
+
+    auto estimate = kuupvo::read_trajectory(trajectory, kuupvo::TrajectoryFormat::tum);
+    REQUIRE_MESSAGE(estimate.ok(), estimate.message());
+    MESSAGE(estimate->size() << " poses in the trajectory after SIGKILL");
+    CHECK(estimate->size() >= poses_seen);
+    CHECK(estimate->size() < static_cast<std::size_t>(kKittiFrames));
+    CHECK(read_text(trajectory).find("older") == std::string::npos);
+    const auto written = nlohmann::json::parse(read_text(summary));
+    CHECK_FALSE(written.contains("older"));
+    CHECK(written["complete"] == false);
+}
+
+TEST_CASE(
     "kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 logs; SIGTERM mid-run: STOPPING, "
     "exit 0, a whole trajectory" *
     doctest::skip(!kHaveKitti)) {
