@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "common/text_file.hpp"
 
@@ -193,6 +195,50 @@ std::optional<std::size_t> too_deep_at(const std::string& text, int max_depth) {
     }
     return std::nullopt;
 }
+
+/// Byte offsets of the keys of `text` in document order (the string before each ':' outside strings), and of its
+/// first escaped NUL (\u0000) in a string.
+struct KeyScan {
+    std::vector<std::size_t> keys;
+    std::optional<std::size_t> nul;
+};
+
+KeyScan scan_keys(const std::string& text) {
+    KeyScan scan;
+    std::size_t last_string_start = std::string::npos;  // of a string that may be a key, while it may be
+    bool in_string = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (escaped) {
+                escaped = false;
+                if (c == 'u' && !scan.nul && text.compare(i + 1, 4, "0000") == 0) scan.nul = i - 1;
+            } else if (c == '\\') {
+                escaped = true;
+            } else if (c == '"') {
+                in_string = false;
+            }
+        } else if (c == '"') {
+            in_string = true;
+            last_string_start = i;
+        } else if (c == ':' && last_string_start != std::string::npos) {
+            scan.keys.push_back(last_string_start);
+            last_string_start = std::string::npos;
+        } else if (c != ' ' && c != '\t' && c != '\n' && c != '\r') {
+            last_string_start = std::string::npos;
+        }
+    }
+    return scan;
+}
+
+/// What the parser's callback found that JSON allows but a config must not hold.
+struct Refusals {
+    std::vector<std::vector<std::string>> keys_seen;  // one set per open object, innermost last
+    std::size_t key_events = 0;
+    std::optional<std::size_t> duplicate_key;  // index of the key event, in document order
+    std::string duplicate_name;
+    bool nul = false;
+};
 }  // namespace
 
 Result<nlohmann::json> parse_text(const std::string& text, const std::string& origin) {
@@ -202,8 +248,43 @@ Result<nlohmann::json> parse_text(const std::string& text, const std::string& or
         return make_error(position_in(text, *at, origin) + ": not valid JSON: nested deeper than " +
                           std::to_string(kMaxJsonNesting) + " levels");
     }
+    // Duplicate keys and NUL characters are valid JSON: nlohmann keeps the last of two keys silently, and a NUL
+    // cuts a path or a name short where it is handed to the system.
+    Refusals refusals;
+    const nlohmann::json::parser_callback_t check = [&refusals](int, nlohmann::json::parse_event_t event,
+                                                                nlohmann::json& parsed) {
+        using Event = nlohmann::json::parse_event_t;
+        if (event == Event::object_start) refusals.keys_seen.emplace_back();
+        if (event == Event::object_end && !refusals.keys_seen.empty()) refusals.keys_seen.pop_back();
+        if (event == Event::key && !refusals.keys_seen.empty()) {
+            const std::string& key = parsed.get_ref<const std::string&>();
+            std::vector<std::string>& seen = refusals.keys_seen.back();
+            if (!refusals.duplicate_key && std::find(seen.begin(), seen.end(), key) != seen.end()) {
+                refusals.duplicate_key = refusals.key_events;
+                refusals.duplicate_name = key;
+            }
+            seen.push_back(key);
+            ++refusals.key_events;
+        }
+        if ((event == Event::key || event == Event::value) && parsed.is_string() &&
+            parsed.get_ref<const std::string&>().find('\0') != std::string::npos)
+            refusals.nul = true;
+        return true;
+    };
     try {
-        return nlohmann::json::parse(text);
+        nlohmann::json parsed = nlohmann::json::parse(text, check);
+        if (refusals.duplicate_key || refusals.nul) {
+            const KeyScan scan = scan_keys(text);
+            if (refusals.duplicate_key) {
+                const std::size_t at =
+                    *refusals.duplicate_key < scan.keys.size() ? scan.keys[*refusals.duplicate_key] : 0;
+                return make_error(position_in(text, at, origin) + ": the key \"" + refusals.duplicate_name +
+                                  "\" appears twice in the same object (JSON readers differ on which one wins)");
+            }
+            return make_error(position_in(text, scan.nul.value_or(0), origin) +
+                              ": a string holds a NUL character (\\u0000)");
+        }
+        return parsed;
     } catch (const nlohmann::json::parse_error& e) {
         return make_error(position_in(text, e.byte == 0 ? 0 : e.byte - 1, origin) + ": not valid JSON: " + e.what());
     } catch (const nlohmann::json::exception& e) {

@@ -134,6 +134,70 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "kuupvod: SIGHUP with a bad file (a duplicate key, a NUL, 1e400, nested too deep, bad syntax, an unknown key, "
+    "a value out of range) keeps the running config each time, and the daemon runs on" *
+    doctest::skip(!kHaveKitti)) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("badreload");
+    const nlohmann::json slow_folder = {{"replay", {{"format", "folder"}, {"fps", 2.0}}},
+                                        {"camera", {{"width", 1226}, {"height", 370}}},
+                                        {"lcm", {{"enabled", false}}}};
+    const std::string config = write_config(dir, ring, "memq://", slow_folder);
+    const std::string good = read_text(config);
+    ChildProcess kuupvod(kuupvod_replay(config, kitti_image_folder(dir)), dir.file("stdout"), dir.file("stderr"));
+    // SIGHUP ends a process that has not claimed it yet: wait (a minute at most) for the loop to start.
+    for (int wait = 0; wait < 600 && read_text(dir.file("stderr")).find("through the frame ring") == std::string::npos;
+         ++wait)
+        usleep(100'000);
+    REQUIRE_MESSAGE(read_text(dir.file("stderr")).find("through the frame ring") != std::string::npos,
+                    read_text(dir.file("stderr")));
+    // Each file changes the loop budget to 150 ms, and is bad in one way.
+    nlohmann::json budget_150 = nlohmann::json::parse(good);
+    budget_150["loop"]["budget_ms"] = 150;
+    const std::string with_budget = budget_150.dump(2);
+    const std::string deep = std::string(100, '[') + std::string(100, ']');
+    const std::vector<std::pair<std::string, std::string>> bad_files{
+        {with_budget.substr(0, with_budget.rfind('}')) + ", \"loop\": {\"budget_ms\": 150}}", "appears twice"},
+        {with_budget.substr(0, with_budget.rfind('}')) + ", \"name\": \"a\\u0000b\"}", "NUL character"},
+        {with_budget.substr(0, with_budget.rfind('}')) + ", \"x\": 1e400}", "not valid JSON"},
+        {with_budget.substr(0, with_budget.rfind('}')) + ", \"x\": " + deep + "}", "nested deeper"},
+        {with_budget.substr(0, with_budget.rfind('}')) + ", }", "not valid JSON"},
+        {with_budget.substr(0, with_budget.rfind('}')) + ", \"no_such_key\": 1}", "no_such_key"},
+        {good.substr(0, good.rfind('}')) + ", \"loop\": {\"budget_ms\": -5}}", "loop.budget_ms"},
+    };
+    std::size_t kept = 0;
+    for (const auto& [text, why] : bad_files) {
+        kuupvo::test::write_file(config, text);
+        REQUIRE(kuupvod.send(SIGHUP));
+        // Wait (a minute at most) for this reload's refusal before the next file.
+        std::string err;
+        for (int wait = 0; wait < 600; ++wait) {
+            err = read_text(dir.file("stderr"));
+            std::size_t count = 0;
+            for (std::size_t at = err.find("keeping the running config"); at != std::string::npos;
+                 at = err.find("keeping the running config", at + 1))
+                ++count;
+            if (count > kept) break;
+            usleep(100'000);
+        }
+        const std::size_t last = err.rfind("SIGHUP: ");
+        REQUIRE_MESSAGE(last != std::string::npos, err);
+        const std::string refusal = err.substr(last);
+        CHECK_MESSAGE(refusal.find("keeping the running config") != std::string::npos, err);
+        CHECK_MESSAGE(refusal.find(why) != std::string::npos, refusal);
+        CHECK_MESSAGE(refusal.find(config) != std::string::npos, refusal);
+        ++kept;
+    }
+    REQUIRE(kuupvod.send(SIGTERM));
+    const auto code = kuupvod.wait_exit(60.0);
+    REQUIRE(code);
+    CHECK(*code == 0);
+    const std::string summary = read_text(dir.file("stdout"));
+    CHECK(summary.find("150.0 ms budget") == std::string::npos);
+    CHECK(read_text(dir.file("stderr")).find("SIGHUP: reloaded") == std::string::npos);
+}
+
+TEST_CASE(
     "kuupvod: READY, STATUS, periodic WATCHDOG; SIGHUP reloads, SIGUSR1 logs; SIGTERM mid-run: STOPPING, "
     "exit 0, a whole trajectory" *
     doctest::skip(!kHaveKitti)) {

@@ -144,6 +144,33 @@ TEST_CASE("config: nesting deeper than kMaxJsonNesting is refused with its posit
     CHECK((*quoted)["a"].get<std::string>() == std::string(200, '[') + "\"{");
 }
 
+TEST_CASE("config: a key twice in one object is an error naming it with the line and column of the second") {
+    const std::string text = "{\n  \"vo\": {\"ba\": {\"huber_px\": 1.5},\n         \"ba\": {\"enabled\": false}}\n}\n";
+    auto r = cfg::parse_text(text, "twice.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.message() ==
+          "twice.json:3:10: the key \"ba\" appears twice in the same object (JSON readers differ on which one wins)");
+    // The same key spelled with an escape is the same key.
+    auto escaped = cfg::parse_text("{\"a\": 1, \"b\": 2, \"\\u0061\": 3}", "escaped.json");
+    REQUIRE_FALSE(escaped.ok());
+    CHECK(escaped.message().rfind("escaped.json:1:18: the key \"a\"", 0) == 0);
+    // The same key in two objects, or a key's name as a value, is fine.
+    CHECK(
+        cfg::parse_text("{\"a\": {\"x\": 1}, \"b\": {\"x\": \"a\"}, \"c\": [{\"x\": 1}, {\"x\": 2}]}", "ok.json").ok());
+}
+
+TEST_CASE("config: a NUL character in a string, escaped as \\u0000, is an error with its position") {
+    auto value = cfg::parse_text("{\"log\": {\"level\": \"info\"},\n \"frame_ring\": {\"name\": \"/ring\\u0000x\"}}",
+                                 "nul.json");
+    REQUIRE_FALSE(value.ok());
+    CHECK(value.message() == "nul.json:2:31: a string holds a NUL character (\\u0000)");
+    auto key = cfg::parse_text("{\"a\\u0000b\": 1}", "key.json");
+    REQUIRE_FALSE(key.ok());
+    CHECK(key.message().rfind("key.json:1:4: a string holds a NUL", 0) == 0);
+    // An escaped backslash before "u0000" is no NUL.
+    CHECK(cfg::parse_text("{\"a\": \"\\\\u0000\"}", "backslash.json").ok());
+}
+
 TEST_CASE("config: camera calibration checks its distortion size per model") {
     auto ok = cfg::read(json::parse(R"({"model": "kannala_brandt", "distortion": [0.1, 0.01, 0, 0]})"),
                         kuupvo::CameraCalibration{}, "camera");
