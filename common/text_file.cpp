@@ -43,4 +43,16 @@ Status check_writable(const std::string& file) {
     return {};
 }
 
+Status check_writable_folder(const std::string& folder) {
+    namespace fs = std::filesystem;
+    std::error_code error;
+    fs::path existing = fs::absolute(fs::path(folder), error);
+    while (!existing.empty() && !fs::exists(existing, error) && existing != existing.parent_path())
+        existing = existing.parent_path();
+    if (!fs::is_directory(existing, error)) return make_error("cannot write into " + folder + ": it is not a folder");
+    if (access(existing.c_str(), W_OK) != 0)
+        return make_error("cannot write into " + folder + ": " + existing.string() + ": " + std::strerror(errno));
+    return {};
+}
+
 }  // namespace kuupvo

@@ -16,4 +16,8 @@ Status write_text_file(const std::string& file, const std::string& text);
 /// Checked before a long run whose result goes there, so a mistyped path fails at once instead of at the end.
 Status check_writable(const std::string& file);
 
+/// The same for a tool's output folder: it is a folder that can be written, or it does not exist yet and the nearest
+/// folder above it that exists can be written (the tool creates the rest).
+Status check_writable_folder(const std::string& folder);
+
 }  // namespace kuupvo

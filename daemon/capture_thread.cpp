@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/log.hpp"
+
 namespace kuupvo::daemon {
 
 namespace {
@@ -64,8 +66,9 @@ bool FrameHandoff::stopped() const {
 // --- CaptureThread ------------------------------------------------------------------------------------------------
 
 CaptureThread::CaptureThread(std::unique_ptr<capture::FrameSource> source, ipc::FrameRingWriter& ring,
-                             FrameHandoff& handoff, Pace pace, Clock& clock)
-    : source_(std::move(source)), ring_(ring), handoff_(handoff), pace_(pace), clock_(clock) {
+                             FrameHandoff& handoff, Pace pace, Clock& clock,
+                             std::optional<std::pair<int, int>> image_size)
+    : source_(std::move(source)), ring_(ring), handoff_(handoff), pace_(pace), image_size_(image_size), clock_(clock) {
     thread_ = std::thread([this] { run(); });
 }
 
@@ -104,6 +107,14 @@ void CaptureThread::run() {
 }
 
 bool CaptureThread::deliver(const Frame& frame) {
+    if (image_size_ && (frame.image.cols != image_size_->first || frame.image.rows != image_size_->second)) {
+        state_.end = make_error(log::str(source_->name(), ": frame ", frame.sequence, " is ", frame.image.cols, "x",
+                                         frame.image.rows, ", the camera calibration ", image_size_->first, "x",
+                                         image_size_->second,
+                                         ": give the camera block (camera.width, camera.height "
+                                         "and the intrinsics) of the images' size"));
+        return false;
+    }
     if (pace_ == Pace::realtime) {
         const Timestamp due = pacer_.due(frame.capture_time, clock_.now());
         for (Timestamp now = clock_.now(); now < due; now = clock_.now()) {

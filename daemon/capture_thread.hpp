@@ -14,6 +14,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "capture/frame_source.hpp"
 #include "common/clock.hpp"
@@ -69,9 +70,11 @@ private:
 
 class CaptureThread {
 public:
-    /// Starts the thread at once; `ring`, `handoff` and `clock` must outlive it.
+    /// Starts the thread at once; `ring`, `handoff` and `clock` must outlive it. A frame of another size than
+    /// `image_size` (width, height: the calibration's, where the source's images must match it) ends the run with
+    /// an error naming both.
     CaptureThread(std::unique_ptr<capture::FrameSource> source, ipc::FrameRingWriter& ring, FrameHandoff& handoff,
-                  Pace pace, Clock& clock);
+                  Pace pace, Clock& clock, std::optional<std::pair<int, int>> image_size = std::nullopt);
     /// Stops (handoff.stop()) and joins.
     ~CaptureThread();
     CaptureThread(const CaptureThread&) = delete;
@@ -91,6 +94,7 @@ private:
     ipc::FrameRingWriter& ring_;
     FrameHandoff& handoff_;
     Pace pace_;
+    std::optional<std::pair<int, int>> image_size_;
     Clock& clock_;
     ReplayPacer pacer_;
     CaptureState state_;

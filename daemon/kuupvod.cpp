@@ -227,7 +227,11 @@ RunResults Kuupvod::run() {
     // The run's CPU and wall time count from here: opening the source and building the pipeline are not the loop's.
     const Timestamp loop_started = clock_.now();
     const double cpu_seconds_at_start = process_cpu_seconds();
-    CaptureThread capture(std::move(source_), *ring_writer_, handoff, command_line_.pace, clock_);
+    // A replay's images must be of the calibration's size (a live camera's mode is checked when it opens).
+    const auto image_size = command_line_.pace == Pace::live
+                                ? std::nullopt
+                                : std::optional<std::pair<int, int>>({calibration_.width, calibration_.height});
+    CaptureThread capture(std::move(source_), *ring_writer_, handoff, command_line_.pace, clock_, image_size);
     while (true) {
         const SignalRequests signals = take_pending_signals();
         if (signals.statistics) log::info(kLog, reporter.statistics(clock_.now()));

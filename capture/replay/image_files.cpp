@@ -26,6 +26,33 @@ bool is_image_file(const fs::path& file) {
     return std::find(kExtensions.begin(), kExtensions.end(), extension) != kExtensions.end();
 }
 
+bool natural_less(const std::string& a, const std::string& b) {
+    const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
+    std::size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        if (is_digit(a[i]) && is_digit(b[j])) {
+            // Numbers of any length compare by value: without their leading zeros, the shorter one is smaller.
+            std::size_t i_end = i, j_end = j;
+            while (i_end < a.size() && is_digit(a[i_end])) ++i_end;
+            while (j_end < b.size() && is_digit(b[j_end])) ++j_end;
+            std::size_t i_first = i, j_first = j;
+            while (i_first + 1 < i_end && a[i_first] == '0') ++i_first;
+            while (j_first + 1 < j_end && b[j_first] == '0') ++j_first;
+            const std::string_view x(a.data() + i_first, i_end - i_first), y(b.data() + j_first, j_end - j_first);
+            if (x.size() != y.size()) return x.size() < y.size();
+            if (x != y) return x < y;
+            i = i_end;
+            j = j_end;
+        } else {
+            if (a[i] != b[j]) return a[i] < b[j];
+            ++i;
+            ++j;
+        }
+    }
+    if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+    return a < b;  // equal as numbers ("img_01", "img_1"): any fixed order
+}
+
 namespace {
 std::vector<std::string> image_files_in(const fs::path& folder, std::error_code& ec) {
     std::vector<std::string> files;
@@ -33,7 +60,7 @@ std::vector<std::string> image_files_in(const fs::path& folder, std::error_code&
         std::error_code type_ec;
         if (it->is_regular_file(type_ec) && is_image_file(it->path())) files.push_back(it->path().string());
     }
-    std::sort(files.begin(), files.end());
+    std::sort(files.begin(), files.end(), natural_less);
     return files;
 }
 }  // namespace

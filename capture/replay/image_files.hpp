@@ -17,10 +17,14 @@ bool is_image_file(const std::filesystem::path& file);
 /// True when `folder` directly holds at least one image file.
 bool has_image_files(const std::filesystem::path& folder);
 
-/// The image files directly in `folder`, sorted by name; an error when the folder is missing or holds none.
+/// Name order with the numbers in names compared by value: img_2 before img_10, 000123 as 123.
+bool natural_less(const std::string& a, const std::string& b);
+
+/// The image files directly in `folder`, in natural_less order of their names; an error when the folder is missing
+/// or holds none.
 Result<std::vector<std::string>> list_image_files(const std::filesystem::path& folder);
 
-/// The images of `folder` in name order, timed by field `time_field` of `times_file` (seconds), line by line; an
+/// The images of `folder` in natural_less order, timed by field `time_field` of `times_file` (seconds), line by line; an
 /// error when the counts differ.
 Result<std::vector<SequenceImage>> timed_images(const std::filesystem::path& folder,
                                                 const std::filesystem::path& times_file, std::size_t time_field);

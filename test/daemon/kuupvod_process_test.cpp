@@ -134,6 +134,26 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "kuupvod: a folder replay whose images are not of the camera block's size fails at the first frame, naming "
+    "both sizes" *
+    doctest::skip(!kHaveKitti)) {
+    kuupvo::test::TempDir dir;
+    kuupvo::test::RingName ring("wrongsize");
+    // kitti-mini-straight's images are 1226x370; the camera block says 1280x720.
+    const nlohmann::json folder = {{"replay", {{"format", "folder"}}},
+                                   {"camera", {{"width", 1280}, {"height", 720}}},
+                                   {"lcm", {{"enabled", false}}}};
+    const std::string config = write_config(dir, ring, "memq://", folder);
+    ChildProcess kuupvod({built_program("kuupvod"), "--config", config, "--replay", kitti_image_folder(dir)},
+                         dir.file("stdout"), dir.file("stderr"));
+    const auto code = kuupvod.wait_exit(60.0);
+    REQUIRE(code);
+    CHECK(*code == 1);
+    const std::string err = read_text(dir.file("stderr"));
+    CHECK_MESSAGE(err.find("frame 0 is 1226x370, the camera calibration 1280x720") != std::string::npos, err);
+}
+
+TEST_CASE(
     "kuupvod: SIGHUP with a bad file (a duplicate key, a NUL, 1e400, nested too deep, bad syntax, an unknown key, "
     "a value out of range) keeps the running config each time, and the daemon runs on" *
     doctest::skip(!kHaveKitti)) {

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "common/text_file.hpp"
 #include "tools/calibrate/calibrate_cli.hpp"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,11 @@ int main(int argc, char** argv) {
     if (options->help) {
         std::cout << usage();
         return 0;
+    }
+    // Before the work: a calibration takes minutes, and its result must not be lost to a mistyped --out.
+    if (auto writable = kuupvo::check_writable_folder(options->out_dir); !writable) {
+        std::cerr << "kuupvo-calibrate: --out: " << writable.message() << "\n";
+        return 2;
     }
     auto run = run_calibration(*options);
     if (!run) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/command_line_tool.hpp"
+#include "common/text_file.hpp"
 #include "common/trajectory/trajectory_io.hpp"
 #include "tools/eval/evaluation.hpp"
 #include "tools/eval/options.hpp"
@@ -39,7 +40,11 @@ int main(int argc, char** argv) {
         std::cout << eval::usage();
         return 0;
     }
-    // Find the plot script before the work, so that a missing one fails at once.
+    // The output files and the plot script are checked before the work, so that a mistyped path fails at once.
+    for (const std::string* file : {&cl->json_file, &cl->plot_file}) {
+        if (file->empty()) continue;
+        if (auto writable = check_writable(*file); !writable) return fail(writable.message());
+    }
     std::string plot_script;
     if (!cl->plot_file.empty()) {
         auto script = eval::find_plot_script(executable_dir(argv[0]));

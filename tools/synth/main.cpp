@@ -12,6 +12,7 @@
 #include "common/config/json_visitors.hpp"
 #include "common/log.hpp"
 #include "common/progress_bar.hpp"
+#include "common/text_file.hpp"
 #include "tools/synth/board_scene.hpp"
 #include "tools/synth/sequence.hpp"
 #include "tools/synth/synth_cli.hpp"
@@ -92,6 +93,13 @@ int main(int argc, char** argv) {
     if (options->print_params) {
         std::cout << config::write(options->params).dump(2) << "\n";
         return 0;
+    }
+    // Before the rendering, which takes minutes: a mistyped output folder fails at once.
+    if (!options->bench) {
+        if (auto writable = check_writable_folder(options->out_dir); !writable) {
+            std::cerr << "kuupvo-synth: " << writable.message() << "\n";
+            return 2;
+        }
     }
     if (options->params.scene == synth::SceneType::board) return board_views(*options);
     const auto start = Clock::now();
