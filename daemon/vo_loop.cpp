@@ -78,7 +78,10 @@ void VoLoop::apply_frame_inputs(std::uint64_t ring_index) {
             log::info(kLog, "the camera came back: restarting tracking (firewall reset)");
             reset_for_reconnect_at_ = capture_.reconnected_at;
         }
-        if (options_.wheels) options_.wheels->take_until(frame_.capture_time, inputs_.wheels);
+        if (options_.wheels) {
+            options_.wheels->take_until(frame_.capture_time, inputs_.wheels);
+            sinks_.reporter.set_wheel_feed_rejected(options_.wheels->rejected());
+        }
     }
     if (inputs_.reset_before) pipeline_.reset();
     for (const WheelOdometrySample& wheel : inputs_.wheels) pipeline_.add_wheel(wheel);
