@@ -228,6 +228,51 @@ TEST_CASE(
     CHECK(a.resets <= 1);
 }
 
+namespace {
+/// tum-fr1-rpy-pitch's orientation against the truth, each pose relative to the first (evo's --align_origin).
+struct OrientationAccuracy {
+    std::size_t posed = 0;
+    double rms_deg = 0, worst_deg = 0;
+};
+OrientationAccuracy tum_rpy_orientation(vo::FrontEndType front_end) {
+    auto config = daemon::load_config(test::source_path("config/tum-freiburg1.json"));
+    REQUIRE_MESSAGE(config.ok(), config.message());
+    config->vo.features.type = front_end;
+    const std::string path = test::data_path("tum-fr1-rpy-pitch");
+    const Run run = run_dataset(path, config->vo);
+    REQUIRE(run.frames == 240);
+    auto reference = read_tum(path + "/groundtruth.txt");
+    REQUIRE_MESSAGE(reference.ok(), reference.message());
+    eval::EvalOptions options;
+    options.align = eval::AlignMode::origin;
+    auto report = eval::evaluate(*reference, run.estimate, options);
+    REQUIRE_MESSAGE(report.ok(), report.message());
+    OrientationAccuracy a{run.estimate.size(), report->ape_rotation_deg.rmse, report->ape_rotation_deg.max};
+    MESSAGE("tum-fr1-rpy-pitch, " << config::name_of(front_end, vo::kFrontEndNames) << ": " << a.posed << " of 240 posed, orientation "
+                                  << a.rms_deg << " deg RMS, " << a.worst_deg << " deg at worst");
+    return a;
+}
+}  // namespace
+
+// A handheld camera turning in place: the orientation is tracked before the map exists (and after it, from a map of
+// a few centimetres of baseline). Bounds as the pipeline holds them today; the targets (95 % posed, 2 degrees RMS,
+// 4 at worst) are not reached yet.
+TEST_CASE("pipeline: tum-fr1-rpy-pitch, a turn in place: KLT poses 215 of 240 frames, orientation within 8 degrees "
+          "RMS of the truth" *
+          doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
+    const OrientationAccuracy a = tum_rpy_orientation(vo::FrontEndType::klt);
+    CHECK(a.posed >= 215);
+    CHECK(a.rms_deg <= 8.0);
+}
+
+TEST_CASE("pipeline: tum-fr1-rpy-pitch, a turn in place: ORB poses 220 of 240 frames, orientation within 4 degrees "
+          "RMS of the truth" *
+          doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
+    const OrientationAccuracy a = tum_rpy_orientation(vo::FrontEndType::orb);
+    CHECK(a.posed >= 220);
+    CHECK(a.rms_deg <= 4.0);
+}
+
 TEST_CASE(
     "pipeline: the static camera of euroc-v101-micro never initialises, keeps its orientation and invents no "
     "motion" *
