@@ -6,6 +6,7 @@ const char* usage() {
     return "usage: kuupvod [--config FILE] [--print-config] [--lcm-url URL] [--summary-json OUT]\n"
            "       kuupvod [--config FILE] --replay PATH [--pace fast|realtime] [--trajectory OUT]\n"
            "               [--trajectory-format tum|kitti] [--lcm-url URL] [--summary-json OUT] [--no-progress]\n"
+           "               [--annotated-video OUT]\n"
            "\n"
            "  Without --replay it runs the camera of the config's capture block (capture.kind v4l2 or libcamera)\n"
            "  with the camera block's calibration; a missing or lost camera is retried until it comes back.\n"
@@ -25,6 +26,9 @@ const char* usage() {
            "                             then udpm://239.255.76.67:7667?ttl=0)\n"
            "  --summary-json OUT         at the end, write the run summary as JSON: frame counts, ms per stage\n"
            "                             (mean, std, median, p99), latency to publication, CPU, peak RSS\n"
+           "  --annotated-video OUT      write every processed frame annotated (features, flow, state; as the\n"
+           "                             preview, preview.width wide): OUT.mp4, .avi or .mkv a video at the\n"
+           "                             source's rate, anything else a new folder of PNGs\n"
            "  --no-progress              no progress bar even on a terminal\n"
            "  --help                     this text\n";
 }
@@ -48,13 +52,15 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
             auto v = value("an LCM URL");
             if (!v) return v.error();
             out.lcm_url = *v;
-        } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory" || arg == "--summary-json") {
+        } else if (arg == "--config" || arg == "--replay" || arg == "--trajectory" || arg == "--summary-json" ||
+                   arg == "--annotated-video") {
             auto v = value("a path");
             if (!v) return v.error();
-            (arg == "--config"       ? out.config_file
-             : arg == "--replay"     ? out.replay_path
-             : arg == "--trajectory" ? out.trajectory_file
-                                     : out.summary_json_file) = *v;
+            (arg == "--config"            ? out.config_file
+             : arg == "--replay"          ? out.replay_path
+             : arg == "--trajectory"      ? out.trajectory_file
+             : arg == "--annotated-video" ? out.annotated_video
+                                          : out.summary_json_file) = *v;
         } else if (arg == "--pace") {
             auto v = value("fast or realtime");
             if (!v) return v.error();
@@ -79,6 +85,8 @@ Result<CommandLine> parse_command_line(const std::vector<std::string>& args) {
     }
     if (!out.trajectory_file.empty() && out.replay_path.empty())
         return make_error("--trajectory needs --replay (live trajectories go out on LCM)");
+    if (!out.annotated_video.empty() && out.replay_path.empty())
+        return make_error("--annotated-video needs --replay (live, the preview goes out on LCM)");
     if (out.replay_path.empty()) {
         if (pace_given) return make_error("--pace needs --replay (a camera delivers frames at its own pace)");
         out.pace = Pace::live;

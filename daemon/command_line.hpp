@@ -26,6 +26,7 @@ struct CommandLine {
     std::string summary_json_file;  ///< where to write the run summary as JSON at the end; empty: none
     std::string lcm_url;            ///< overrides lcm.url; empty: the config's
     bool progress = true;           ///< a progress bar when stderr is a terminal
+    std::string annotated_video;    ///< where every processed frame goes annotated (a video or a PNG folder)
 };
 
 /// Parses argv; an error names the bad argument and what was expected.

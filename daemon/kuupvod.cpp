@@ -9,6 +9,7 @@
 #include "capture/replay/open_replay.hpp"
 #include "common/log.hpp"
 #include "common/progress_bar.hpp"
+#include "daemon/annotation_sinks.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/config_reload.hpp"
 #include "daemon/loop_reporter.hpp"
@@ -170,6 +171,20 @@ Status Kuupvod::open_outputs() {
     if (!reader) return reader.error();
     ring_reader_ = std::move(*reader);
 
+    if (config_.preview.enabled && lcm_) {
+        preview_ = std::make_unique<AnnotationWorker>("preview", config_.preview.width, 1.0 / config_.preview.rate_hz,
+                                                      AnnotationWorker::WhenBusy::drop,
+                                                      lcm_preview_sink(*lcm_, config_.preview));
+        log::info(kLog, log::str("annotated preview on ", config_.preview.channel, " at most ", config_.preview.rate_hz,
+                                 " Hz, ", config_.preview.width, " px wide"));
+    }
+    if (!command_line_.annotated_video.empty()) {
+        auto sink = annotated_replay_sink(command_line_.annotated_video, source_->nominal_fps().value_or(10.0));
+        if (!sink) return sink.error();
+        annotated_replay_ = std::make_unique<AnnotationWorker>("annotated replay", config_.preview.width, 0.0,
+                                                               AnnotationWorker::WhenBusy::wait, std::move(*sink));
+    }
+
     if (config_.vo.scale.enabled) {
         auto feed = WheelFeed::open(config_.wheel_odometry, command_line_.replay_path, lcm_.get(),
                                     config_.lcm.channels.wheel_odometry);
@@ -190,11 +205,13 @@ RunResults Kuupvod::run() {
     use_opencv_threads(config_.loop.threads);
 
     LoopReporter reporter(notifier, lcm_.get(), results.summary, *budget_, config_.lcm.status_hz, clock_.now());
-    VoLoop loop(*ring_reader_, *pipeline_, *budget_,
-                VoLoopSinks{lcm_.get(), results.trajectory, results.summary, reporter}, clock_,
-                VoLoopOptions{wheels_.get(), config_.vo.scale.slip.window_s,
-                              command_line_.pace == Pace::live ? LatencyOrigin::capture_time
-                                                               : LatencyOrigin::ring_write});
+    reporter.watch_preview(preview_.get());
+    VoLoop loop(
+        *ring_reader_, *pipeline_, *budget_,
+        VoLoopSinks{lcm_.get(), results.trajectory, results.summary, reporter, preview_.get(), annotated_replay_.get()},
+        clock_,
+        VoLoopOptions{wheels_.get(), config_.vo.scale.slip.window_s,
+                      command_line_.pace == Pace::live ? LatencyOrigin::capture_time : LatencyOrigin::ring_write});
     static constexpr const char* kPaceNames[] = {"at fast pace", "at realtime pace", "live"};
     log::info(kLog,
               log::str(source_name, " ", kPaceNames[static_cast<int>(command_line_.pace)], " through the frame ring ",
@@ -227,6 +244,9 @@ RunResults Kuupvod::run() {
         }
     }
 
+    // The last frames' annotations are out before the last status counts them.
+    for (AnnotationWorker* worker : {preview_.get(), annotated_replay_.get()})
+        if (worker) worker->drain();
     reporter.finish(clock_.now());
     handoff.stop();
     capture.join();
@@ -237,6 +257,8 @@ RunResults Kuupvod::run() {
     if (config_.vo.scale.enabled) summary.set_scale(reporter.last_scale(), wheels_ ? wheels_->name() : std::string());
     summary.set_process({seconds_between(clock_.now(), loop_started), process_cpu_seconds() - cpu_seconds_at_start,
                          process_peak_rss_bytes()});
+    if (preview_) summary.set_preview(preview_->counters());
+    if (annotated_replay_) summary.set_annotated_replay(annotated_replay_->counters());
     results.end = handoff.state().end;
     return results;
 }

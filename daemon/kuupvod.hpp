@@ -15,6 +15,7 @@
 #include "common/camera_calibration.hpp"
 #include "common/clock.hpp"
 #include "common/result.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/command_line.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/kuupvod_config.hpp"
@@ -61,6 +62,8 @@ private:
     std::unique_ptr<ipc::FrameRingWriter> ring_writer_;
     std::unique_ptr<ipc::FrameRingReader> ring_reader_;
     std::unique_ptr<WheelFeed> wheels_;
+    std::unique_ptr<AnnotationWorker> preview_;
+    std::unique_ptr<AnnotationWorker> annotated_replay_;
 };
 
 }  // namespace kuupvo::daemon

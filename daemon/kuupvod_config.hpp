@@ -12,6 +12,7 @@
 #include "common/log.hpp"
 #include "common/result.hpp"
 #include "daemon/frame_budget.hpp"
+#include "daemon/preview_config.hpp"
 #include "daemon/wheel_feed.hpp"
 #include "ipc/frame_ring/frame_ring.hpp"
 #include "ipc/lcm_publisher/lcm_publisher.hpp"
@@ -64,6 +65,7 @@ struct KuupvodConfig {
     vo::PipelineConfig vo;
     ipc::LcmConfig lcm;
     WheelOdometryConfig wheel_odometry;
+    PreviewConfig preview;
 };
 
 template <class V>
@@ -123,6 +125,16 @@ void describe(V& v, KuupvodConfig& c) {
                           "interpolates. Live, the rover's controller publishes `kuupvo.wheel_odometry_t` "
                           "(`ipc/lcm/wheel_odometry_t.lcm`: distance and/or velocity, per-side speeds, a quality flag) "
                           "on `lcm.channels.wheel_odometry`, stamped with `CLOCK_MONOTONIC`."));
+    v.section("preview", c.preview,
+              config::Doc("The annotated preview on LCM, for the ground station (`kuupvo-dashboard`) and LCM image "
+                          "viewers: the frame the VO processed, its features coloured by what became of them (PnP "
+                          "inlier green, outlier red, mapped but not judged yellow, tracked without a map point blue, "
+                          "new grey) with their flow as short lines, and a strip with the state, inliers / features, "
+                          "the keyframe rule, resets, the scale, slip and the frame's time. Sent as a JPEG in libbot's "
+                          "`bot_core.image_t` (`ipc/lcm/bot_core/image_t.lcm`). It is drawn and encoded by a thread of "
+                          "its own at the lowest priority, never on the VO loop's budget: a preview due while the last "
+                          "one is still in work is dropped and counted (`previews_dropped` in VO_STATUS and the "
+                          "summary). Needs `lcm.enabled`; changes need a restart."));
 }
 
 /// Reads a config document over the built-in defaults.

@@ -129,6 +129,11 @@ void LoopReporter::publish_status(Timestamp now, DaemonState state) {
         message.rss_bytes = usage->rss_bytes;
     }
     set_scale_fields(last_scale_, message);
+    if (preview_) {
+        const AnnotationWorker::Counters previews = preview_->counters();
+        message.previews_published = static_cast<std::int64_t>(previews.written);
+        message.previews_dropped = static_cast<std::int64_t>(previews.dropped);
+    }
     message.message = status_line(message, period_.fps(now));
     if (state == DaemonState::camera_lost && !capture_.link.detail.empty())
         message.message += "; camera: " + capture_.link.detail;

@@ -13,6 +13,7 @@
 
 #include "common/log.hpp"
 #include "common/timestamp.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/loop_status.hpp"
@@ -48,6 +49,8 @@ public:
     void finish(Timestamp now);
     /// The scale stage's state after the last frame (its defaults before any frame or with vo.scale off).
     vo::MetricOdometry last_scale() const { return last_scale_.value_or(vo::MetricOdometry{}); }
+    /// The preview whose counts VO_STATUS carries (it must outlive the reporter); nullptr: none.
+    void watch_preview(const AnnotationWorker* preview) { preview_ = preview; }
     /// Totals since start, one line, for SIGUSR1.
     std::string statistics(Timestamp now) const;
 
@@ -77,6 +80,7 @@ private:
     std::optional<Timestamp> slip_started_;    ///< capture time of the first frame of the slip episode on
     Timestamp last_slip_frame_;                ///< capture time of the last frame seen slipping
 
+    const AnnotationWorker* preview_ = nullptr;
     std::uint64_t publish_failures_ = 0;
     log::Throttle publish_warnings_{5.0};
     log::Throttle untracked_reports_{5.0};

@@ -150,6 +150,20 @@ std::string RunSummary::report() const {
                       latency.p99);
         out << line;
     }
+    if (preview_) {
+        std::snprintf(line, sizeof line,
+                      "  preview           %llu published, %llu dropped (still drawing), %llu failed\n",
+                      static_cast<unsigned long long>(preview_->written),
+                      static_cast<unsigned long long>(preview_->dropped),
+                      static_cast<unsigned long long>(preview_->failed));
+        out << line;
+    }
+    if (annotated_replay_) {
+        std::snprintf(line, sizeof line, "  annotated replay  %llu frames written, %llu failed\n",
+                      static_cast<unsigned long long>(annotated_replay_->written),
+                      static_cast<unsigned long long>(annotated_replay_->failed));
+        out << line;
+    }
     if (process_.wall_seconds > 0) {
         std::snprintf(line, sizeof line,
                       "  process           %.2f s wall, %.2f s CPU (%.0f%% of one core), peak RSS %.1f MiB\n",
@@ -204,6 +218,10 @@ nlohmann::ordered_json RunSummary::to_json() const {
             episodes.push_back({{"start_s", start.seconds()}, {"end_s", end.seconds()}});
         j["scale"]["slip_episodes"] = episodes;
     }
+    if (preview_)
+        j["preview"] = {{"published", preview_->written}, {"dropped", preview_->dropped}, {"failed", preview_->failed}};
+    if (annotated_replay_)
+        j["annotated_replay"] = {{"written", annotated_replay_->written}, {"failed", annotated_replay_->failed}};
     return j;
 }
 

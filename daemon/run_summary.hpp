@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/frame_source.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/process_stats.hpp"
 #include "vo/pipeline.hpp"
@@ -59,6 +60,9 @@ public:
     void set_scale(const vo::MetricOdometry& last, const std::string& wheel_source);
     /// A slip episode detected from `start` to `end` (capture times of its first and last frames).
     void add_slip_episode(Timestamp start, Timestamp end) { slip_episodes_.push_back({start, end}); }
+    /// The annotated preview's and the annotated replay's totals, for those that ran.
+    void set_preview(const AnnotationWorker::Counters& counters) { preview_ = counters; }
+    void set_annotated_replay(const AnnotationWorker::Counters& counters) { annotated_replay_ = counters; }
     const std::vector<std::pair<Timestamp, Timestamp>>& slip_episodes() const { return slip_episodes_; }
 
     std::uint64_t frames() const { return frames_; }
@@ -93,6 +97,7 @@ private:
     std::optional<vo::MetricOdometry> scale_;
     std::string wheel_source_;
     std::vector<std::pair<Timestamp, Timestamp>> slip_episodes_;
+    std::optional<AnnotationWorker::Counters> preview_, annotated_replay_;
 };
 
 }  // namespace kuupvo::daemon

@@ -52,6 +52,8 @@ void VoLoop::process(std::uint64_t ring_index) {
     if (auto refined = pipeline_.refine_map(); !refined)
         refine_warnings_.warn(clock_.now().seconds(), kLog, refined.message());
     budget_.finish(started, clock_.now());
+    for (AnnotationWorker* worker : {sinks_.preview, sinks_.annotated_replay})
+        if (worker) worker->offer(odometry, frame_.image, clock_.now());
     set_pipeline_load();
     sinks_.summary.add(odometry);
     sinks_.reporter.frame_processed(odometry, pipeline_.last_error(), latency_ms, clock_.now());

@@ -13,6 +13,7 @@
 #include "common/clock.hpp"
 #include "common/frame.hpp"
 #include "common/log.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/loop_reporter.hpp"
@@ -31,6 +32,9 @@ struct VoLoopSinks {
     TrajectoryRecorder& trajectory;
     RunSummary& summary;
     LoopReporter& reporter;
+    /// Each processed frame is offered to these, after its pose is out and its work timed; nullptr: none.
+    AnnotationWorker* preview = nullptr;
+    AnnotationWorker* annotated_replay = nullptr;
 };
 
 /// Where a frame's latency (to its pose's publication) is counted from.

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 
 #include "common/camera_calibration.hpp"
 #include "common/clock.hpp"
@@ -66,6 +67,32 @@ struct StageTimes {
     double operator[](Stage stage) const { return ms[static_cast<std::size_t>(stage)]; }
 };
 
+/// What became of a feature of the frame (vo/annotation/ draws each in its own colour).
+enum class PointStatus : std::uint8_t {
+    inlier,   ///< a correspondence PnP kept for this frame's pose
+    outlier,  ///< a correspondence PnP rejected
+    mapped,   ///< has a map point that no PnP judged this frame (initialisation, a turn, a lost frame)
+    tracked,  ///< continued from an earlier frame, without a map point
+    fresh,    ///< first seen in this frame
+};
+
+/// A feature of the frame as the operator's view shows it, in the preprocessed image's pixels.
+struct FramePoint {
+    float x = 0, y = 0;
+    /// Its move into this frame [px]: from the last frame (feature tracks) or from the reference keyframe
+    /// (keyframe matching); zero when it is fresh.
+    float flow_x = 0, flow_y = 0;
+    PointStatus status = PointStatus::fresh;
+};
+
+/// The frame as the pipeline saw it, for the annotated view. `image` is the preprocessed image (grey, the size the
+/// pipeline worked at); it shares the pipeline's buffer, so it holds only until the next process(): clone it to keep
+/// it. Empty (no image, no points) when the frame left the pipeline through an error.
+struct FrameView {
+    cv::Mat image;
+    std::vector<FramePoint> points;
+};
+
 struct Odometry {
     Timestamp capture_time;
     std::uint64_t sequence = 0;
@@ -86,6 +113,7 @@ struct Odometry {
     /// The metric scale stage's result (vo.scale.enabled): the metric pose, the scale and slip.
     std::optional<MetricOdometry> metric;
     StageTimes times;
+    FrameView view;
 };
 
 /// The pose of a frame as it goes out: metric when the scale stage runs, and then withheld (has_pose false, state

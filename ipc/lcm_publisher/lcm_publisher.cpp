@@ -46,6 +46,12 @@ Status LcmPublisher::publish_slip(const kuupvo::slip_t& slip) {
     return {};
 }
 
+Status LcmPublisher::publish_image(const std::string& channel, const bot_core::image_t& image) {
+    if (lcm_->publish(channel, &image) != 0)
+        return make_error("LCM: publishing on " + channel + " via " + url_ + " failed");
+    return {};
+}
+
 Status LcmPublisher::publish_status(const kuupvo::status_t& status) {
     if (lcm_->publish(config_.channels.status, &status) != 0)
         return make_error("LCM: publishing on " + config_.channels.status + " via " + url_ + " failed");

@@ -18,6 +18,7 @@
 #include <kuupvo/pose_t.hpp>
 #include <kuupvo/slip_t.hpp>
 #include <kuupvo/status_t.hpp>
+#include "ipc/lcm_publisher/bot_core_image.hpp"
 
 #include "common/config/schema.hpp"
 #include "common/result.hpp"
@@ -108,6 +109,9 @@ public:
     Status publish_pose(const kuupvo::pose_t& pose);
     Status publish_status(const kuupvo::status_t& status);
     Status publish_slip(const kuupvo::slip_t& slip);
+    /// An image (the annotated preview) on `channel`. LCM's publish is thread-safe: the preview's own thread calls
+    /// it while the VO thread publishes poses.
+    Status publish_image(const std::string& channel, const bot_core::image_t& image);
 
     const std::string& url() const { return url_; }
     /// The LCM instance, for a subscriber in the same process (with memq:// it is the only way to receive).

@@ -15,7 +15,7 @@
 //     map_correspondences, then pose_inliers | rotation_only_pose, pose_accepted, pose_measured
 //     keyframe_evidence, make_keyframe             the keyframe decision and what it adds to the map
 //     keyframe_adjusted, forget_lost_points        after a keyframe's bundle adjustment (refine_map)
-//     frame_done                                   the frame went through every stage
+//     frame_points, frame_done                     the frame went through every stage
 //     reset                                        a firewall reset
 #include <cstdint>
 #include <memory>
@@ -137,6 +137,8 @@ public:
     /// Points the adjustment removed, or that left the window with its oldest keyframe, are gone from the map.
     virtual void forget_lost_points() = 0;
 
+    /// The frame's features for the annotated view, each with what became of it (PnP's verdict as it was given).
+    virtual void frame_points(std::vector<FramePoint>& points) const = 0;
     /// The frame went through every stage (no error exit); `has_pose`: it has a pose.
     virtual void frame_done(bool has_pose) = 0;
 

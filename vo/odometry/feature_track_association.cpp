@@ -32,7 +32,7 @@ public:
     }
     Status find_features(const cv::Mat& image, std::uint64_t sequence, const Pose& predicted_T_w_c,
                          int max_features) override;
-    Status associate() override { return tracks_.associate(predicted_); }
+    Status associate() override;
     int features() const override { return tracks_.features(); }
 
     void start_reference() override;
@@ -51,6 +51,7 @@ public:
     KeyframeOutcome make_keyframe(bool rotation_only) override;
     void keyframe_adjusted(const Pose& T_w_c) override { T_w_c_ = T_w_c; }
     void forget_lost_points() override;
+    void frame_points(std::vector<FramePoint>& points) const override { points = points_; }
     void frame_done(bool has_pose) override { last_posed_ = has_pose; }
     void reset() override;
 
@@ -70,7 +71,20 @@ private:
     std::vector<Eigen::Vector3d> bearings_a_, bearings_b_, pnp_points_;
     std::vector<int> pair_track_;  // track index of each pair / PnP correspondence
     RotationEstimate rotation_estimate_;
+    std::vector<FramePoint> points_;  // one per track as associated, PnP's verdict added
 };
+
+Status FeatureTrackAssociation::associate() {
+    const Status associated = tracks_.associate(predicted_);
+    points_.clear();
+    for (const Track& t : tracks_.tracks()) {
+        const PointStatus status = t.age == 0                         ? PointStatus::fresh
+                                   : c_.map.point(t.point) != nullptr ? PointStatus::mapped
+                                                                      : PointStatus::tracked;
+        points_.push_back({t.pixel.x, t.pixel.y, t.flow.x, t.flow.y, status});
+    }
+    return associated;
+}
 
 Status FeatureTrackAssociation::find_features(const cv::Mat& image, std::uint64_t, const Pose& predicted_T_w_c,
                                               int max_features) {
@@ -176,8 +190,11 @@ void FeatureTrackAssociation::pose_inliers(const std::vector<unsigned char>& inl
     // An outlier is a track that slid off its feature or a point triangulated wrongly: the track ends, the point
     // stays for the bundle adjustment to judge.
     std::vector<unsigned char> drop(tracks_.tracks().size(), 0);
-    for (std::size_t j = 0; j < pair_track_.size(); ++j)
-        if (!inlier_mask[j]) drop[static_cast<std::size_t>(pair_track_[j])] = 1;
+    for (std::size_t j = 0; j < pair_track_.size(); ++j) {
+        const auto track = static_cast<std::size_t>(pair_track_[j]);
+        if (!inlier_mask[j]) drop[track] = 1;
+        points_[track].status = inlier_mask[j] ? PointStatus::inlier : PointStatus::outlier;
+    }
     tracks_.remove(drop);
 }
 

@@ -80,6 +80,7 @@ public:
     KeyframeOutcome make_keyframe(bool rotation_only) override;
     void keyframe_adjusted(const Pose& T_w_c) override { reference_.T_w_c = T_w_c; }
     void forget_lost_points() override;
+    void frame_points(std::vector<FramePoint>& points) const override { points = points_; }
     void frame_done(bool) override {}
     void reset() override;
 
@@ -106,6 +107,7 @@ private:
     std::vector<cv::Point2f> guided_predicted_;
     cv::Mat guided_descriptors_;
     std::vector<cv::DMatch> guided_matches_;
+    std::vector<FramePoint> points_;  // one per current keypoint as matched, PnP's verdict added
 };
 
 void KeyframeMatchingAssociation::compute_bearings(ViewFeatures& view) const {
@@ -131,9 +133,20 @@ Status KeyframeMatchingAssociation::find_features(const cv::Mat& image, std::uin
 }
 
 Status KeyframeMatchingAssociation::associate() {
+    points_.clear();
+    for (const cv::KeyPoint& k : current_.features.keypoints)
+        points_.push_back({k.pt.x, k.pt.y, 0, 0, PointStatus::fresh});
     if (!has_reference_) return {};
     const Status matched = c_.matcher.match(reference_.features, current_.features, matches_);
     collect_pairs();
+    for (int k = 0; k < pairs_.size(); ++k) {
+        FramePoint& point = points_[pairs_.current_index[k]];
+        const cv::Point2f& before = reference_.features.keypoints[pairs_.reference_index[k]].pt;
+        point.flow_x = point.x - before.x;
+        point.flow_y = point.y - before.y;
+        const bool mapped = c_.map.point(reference_.points[pairs_.reference_index[k]]) != nullptr;
+        point.status = mapped ? PointStatus::mapped : PointStatus::tracked;
+    }
     return matched;
 }
 
@@ -250,6 +263,7 @@ MapCorrespondences KeyframeMatchingAssociation::map_correspondences(const Pose& 
 void KeyframeMatchingAssociation::pose_inliers(const std::vector<unsigned char>& inlier_mask) {
     for (std::size_t j = 0; j < pnp_feature_.size(); ++j) {
         if (inlier_mask[j]) current_.points[pnp_feature_[j]] = pnp_point_ids_[j];
+        points_[pnp_feature_[j]].status = inlier_mask[j] ? PointStatus::inlier : PointStatus::outlier;
     }
 }
 

@@ -274,6 +274,8 @@ void VisualOdometry::estimate(const Frame& frame) {
         try_initialise();
     }
     complete_frame_result(odometry_, resets_, map_, config_.motion.pnp.min_inliers);
+    odometry_.view.image = image_;
+    association_->frame_points(odometry_.view.points);
     association_->frame_done(odometry_.has_pose);
     odometry_.times[Stage::motion] = refine_ms + elapsed_ms(mark);
 }
