@@ -133,13 +133,17 @@ ifeq ($(SANITIZE),)
 $(BUILD)/obj/vo/%.o: CXXFLAGS += -O3
 endif
 
+# kuupvo-dashboard's HTTP server (tools/dashboard/) and its tests: cpp-httplib, linked to those alone.
+$(BUILD)/obj/tools/dashboard/%.o $(BUILD)/obj/test/tools/dashboard/%.o: CXXFLAGS += $(HTTPLIB_CFLAGS)
+$(BUILD)/bin/kuupvo-dashboard $(TEST_BIN): LDLIBS += $(HTTPLIB_LIBS)
+
 # Third-party headers are system includes, so -Werror applies to project code only; test/ also sees doctest.
 $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@mkdir -p $(@D)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy bench config-reference deps install clean help
+.PHONY: all test sanitize-test system-test demo demo-dashboard accuracy bench config-reference deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -153,6 +157,10 @@ test: all
 DEMO_BINS := $(KUUPVOD) $(BUILD)/bin/kuupvo-synth $(BUILD)/bin/kuupvo-listen $(BUILD)/bin/kuupvo-eval
 demo: $(LCM_HEADERS) $(DEMO_BINS)
 	tools/demo/run-demo.sh $(BUILD)
+
+# The demo's drive live in kuupvo-dashboard (http://127.0.0.1:8090/), replayed at realtime pace until Ctrl-C.
+demo-dashboard: $(LCM_HEADERS) $(DEMO_BINS) $(BUILD)/bin/kuupvo-dashboard
+	tools/demo/run-demo-dashboard.sh $(BUILD)
 
 # The full accuracy runs (synthetic drives, 2000 frames each, and the real data; PARTS="vo scale sensitivity": the VO
 # with Sim(3) alignment, the metric scale with SE(3), KITTI ORB over nearby settings): a report, not a test.
@@ -193,6 +201,8 @@ install: all
 	install -m 0755 tools/eval/plot_trajectory.py $(DESTDIR)$(PREFIX)/share/kuupvo/
 	install -m 0644 $(LCM_JAR) $(DESTDIR)$(PREFIX)/share/kuupvo/
 	install -m 0755 tools/spy/kuupvo-spy $(DESTDIR)$(PREFIX)/bin/
+	install -d $(DESTDIR)$(PREFIX)/share/kuupvo/dashboard
+	install -m 0644 tools/dashboard/page/* $(DESTDIR)$(PREFIX)/share/kuupvo/dashboard/
 	install -m 0755 tools/spy/print_poses.py $(DESTDIR)$(PREFIX)/share/kuupvo/
 	rm -rf $(DESTDIR)$(PREFIX)/share/kuupvo/python && cp -r $(BUILD)/share/python $(DESTDIR)$(PREFIX)/share/kuupvo/python
 	[ -e $(DESTDIR)/etc/kuupvo/kuupvod.json ] || install -m 0644 config/default.json $(DESTDIR)/etc/kuupvo/kuupvod.json
@@ -206,6 +216,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | demo-dashboard | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -28,7 +28,8 @@ public:
     Status write(const cv::Mat& frame) {
         if (!writer_.isOpened()) {
             const bool avi = fs::path(path_).extension() == ".avi";
-            const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+            const int fourcc =
+                avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
             if (!writer_.open(path_, fourcc, fps_, frame.size()))
                 return make_error("--annotated-video: OpenCV cannot write the video " + path_ +
                                   " (write a folder of PNGs instead: give a path without .mp4, .avi or .mkv)");
@@ -73,7 +74,7 @@ Result<bot_core::image_t> preview_message(const cv::Mat& annotated, Timestamp ca
 
 AnnotationWorker::Sink lcm_preview_sink(ipc::LcmPublisher& lcm, const PreviewConfig& config) {
     return [&lcm, channel = config.channel, quality = config.jpeg_quality](const vo::Odometry& odometry,
-                                                                          const cv::Mat& annotated) -> Status {
+                                                                           const cv::Mat& annotated) -> Status {
         auto message = preview_message(annotated, odometry.capture_time, quality);
         if (!message) return message.error();
         return lcm.publish_image(channel, *message);
@@ -93,9 +94,11 @@ Result<AnnotationWorker::Sink> annotated_replay_sink(const std::string& out, dou
     }
     if (fs::exists(path, error)) {
         if (!fs::is_directory(path, error))
-            return make_error("--annotated-video: " + out + " is a file; give a new or empty folder, or a .mp4, .avi or .mkv name");
+            return make_error("--annotated-video: " + out +
+                              " is a file; give a new or empty folder, or a .mp4, .avi or .mkv name");
         if (!fs::is_empty(path, error))
-            return make_error("--annotated-video: the folder " + out + " is not empty (its frames would mix with this run's)");
+            return make_error("--annotated-video: the folder " + out +
+                              " is not empty (its frames would mix with this run's)");
     } else if (!fs::create_directories(path, error)) {
         return make_error("--annotated-video: cannot make the folder " + out + ": " + error.message());
     }

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "ipc/lcm_publisher/bot_core_image.hpp"
 #include <opencv2/core.hpp>
+#include "ipc/lcm_publisher/bot_core_image.hpp"
 
 #include "common/result.hpp"
 #include "common/timestamp.hpp"

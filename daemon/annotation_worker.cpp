@@ -72,7 +72,7 @@ AnnotationWorker::Counters AnnotationWorker::counters() const {
 }
 
 void AnnotationWorker::run() {
-    if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), kWorkerNice) != 0)
+    if (when_busy_ == WhenBusy::drop && setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), kWorkerNice) != 0)
         log::warn(kLog, name_ + ": cannot lower the worker's priority: " + std::strerror(errno));
     vo::Odometry odometry;
     cv::Mat image;

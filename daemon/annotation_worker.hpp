@@ -1,10 +1,12 @@
 #pragma once
-// Draws the annotated frame (vo/annotation/annotated_frame.hpp) on a thread of its own, at the lowest CPU priority,
-// and hands it to a sink (the preview on LCM, an annotated replay's video or PNG folder), so that neither drawing
-// nor encoding nor writing runs on the VO thread's budget. The VO loop offers each processed frame; the worker
-// takes a copy of the result and the image only when a frame is due (`min_interval_s` since the last one taken)
-// and it is idle. When it is still busy, a due frame is dropped and counted (the preview), or the offer waits for
-// it (an annotated replay, which wants every frame).
+// Draws the annotated frame (vo/annotation/annotated_frame.hpp) on a thread of its own and hands it to a sink (the
+// preview on LCM, an annotated replay's video or PNG folder), so that neither drawing nor encoding nor writing runs
+// on the VO thread's budget. The VO loop offers each processed frame; the worker takes a copy of the result and the
+// image only when a frame is due (`min_interval_s` since the last one taken) and it is idle. When it is still busy:
+//   drop  the due frame is dropped and counted (the preview); the thread runs at the lowest CPU priority, so that it
+//         only ever takes what the VO and capture threads leave over;
+//   wait  the offer waits for it (an annotated replay, which wants every frame); the thread runs at normal priority,
+//         as the loop waits for it.
 //
 //     AnnotationWorker preview("preview", 640, 0.5, AnnotationWorker::WhenBusy::drop, sink);
 //     preview.offer(odometry, frame.image, now);    // per processed frame, on the VO thread

@@ -28,7 +28,8 @@ const char* usage() {
            "                             (mean, std, median, p99), latency to publication, CPU, peak RSS\n"
            "  --annotated-video OUT      write every processed frame annotated (features, flow, state; as the\n"
            "                             preview, preview.width wide): OUT.mp4, .avi or .mkv a video at the\n"
-           "                             source's rate, anything else a new folder of PNGs\n"
+           "                             source's rate, anything else a new folder of PNGs (at realtime pace the\n"
+           "                             loop waits for the writer, so a slow one costs frames)\n"
            "  --no-progress              no progress bar even on a terminal\n"
            "  --help                     this text\n";
 }

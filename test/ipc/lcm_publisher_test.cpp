@@ -253,3 +253,22 @@ TEST_CASE("lcm publisher: end to end over udpm multicast in a private network na
     // 10-14: the namespace or LCM could not be set up; 15: a message was missing or a field differed.
     CHECK(WEXITSTATUS(status) == 0);
 }
+
+TEST_CASE("lcm publisher: bot_core.image_t has libbot's fingerprint, so LCM image viewers decode the preview") {
+    // The fingerprint bases are libbot's (its generated code has 0x6fee6cb20472ff6a for image_t and
+    // 0x4d25b1a682bbfdc7 for image_metadata_t); image_t's hash folds in its nested type's, rotated left by one bit.
+    CHECK(bot_core::image_metadata_t::getHash() == 0x9a4b634d0577fb8eULL);
+    CHECK(bot_core::image_t::getHash() == 0x14739ffe13d5f5f0ULL);
+    bot_core::image_t image{};
+    image.utime = 1;
+    image.width = 640;
+    image.height = 400;
+    image.row_stride = 1920;
+    image.pixelformat = bot_core::image_t::PIXEL_FORMAT_MJPEG;
+    image.size = 3;
+    image.data = {0xff, 0xd8, 0xff};
+    image.nmetadata = 0;
+    // 8 fingerprint, 8 utime, 5 * 4 int32, 3 data, 4 nmetadata.
+    CHECK(image.getEncodedSize() == 8 + 8 + 20 + 3 + 4);
+    CHECK(bot_core::image_t::PIXEL_FORMAT_MJPEG == 0x47504a4d);  // "MJPG" as a little-endian fourcc
+}

@@ -3,16 +3,22 @@
 # so `make test` can call it every time a fresh build tree is configured. With --system-test it installs what
 # `make system-test` needs instead (qemu, mmdebstrap, mke2fs, the headers of the mirror's current kernel, against
 # which the VM image's v4l2loopback is built), which the other targets never ask for.
+# With --browser-test it installs Chromium, which only the dashboard's browser test uses.
 # Works as root, uses sudo otherwise.
 set -eu
 if [ "${1:-}" = "--system-test" ]; then
     PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs linux-headers-amd64"
     shift
     set -- --if-missing
+elif [ "${1:-}" = "--browser-test" ]; then
+    # Debian's Chromium, for the dashboard's test in a real browser (test/tools/dashboard/); it is skipped without.
+    PACKAGES="chromium"
+    shift
+    set -- --if-missing
 else
 PACKAGES="g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev nlohmann-json3-dev doctest-dev \
 liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev libcamera-dev libv4l-dev libsystemd-dev \
-python3 python3-matplotlib python3-numpy iproute2"
+python3 python3-matplotlib python3-numpy iproute2 libcpp-httplib-dev"
 # libopencv-contrib-dev: the ArUco headers (ChArUco boards) of OpenCV 4.5 and 4.6.
 fi
 # lcm-spy's types are compiled to a jar: any JDK will do, Debian's default one when none is there.

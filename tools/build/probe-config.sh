@@ -48,4 +48,8 @@ if cmp -s "$tmp" "$header" 2>/dev/null; then rm -f "$tmp"; else mv "$tmp" "$head
 echo "DEP_CFLAGS := $cflags"
 echo "DEP_LIBS := $libs"
 echo "HAVE_LIBCAMERA := $have_libcamera"
+# cpp-httplib (kuupvo-dashboard and its tests only): Debian builds it as a library, whose defines must be used.
+pkg-config --exists cpp-httplib || { echo "probe: pkg-config cannot find 'cpp-httplib' (run: make deps)" >&2; exit 1; }
+echo "HTTPLIB_CFLAGS := $(pkg-config --cflags cpp-httplib)"
+echo "HTTPLIB_LIBS := $(pkg-config --libs cpp-httplib)"
 echo "LCM_CLASSPATH := $(pkg-config --variable=classpath lcm-java)"

@@ -2,7 +2,10 @@
 # The main job on the built-in default: render a short synthetic lunar-analogue drive with kuupvo-synth (once; it is
 # kept in build/demo/sequence), run kuupvod on it at realtime pace publishing its poses and status on LCM while
 # kuupvo-listen receives them, then measure the estimate against the exact ground truth with kuupvo-eval and draw
-# the trajectory plot. Called by `make demo`; BUILD is the build folder.
+# the trajectory plot. Called by `make demo`; BUILD is the build folder. kuupvod also writes the annotated replay,
+# every processed frame with its features and state, to build/demo/annotated.mp4.
+#   run-demo.sh BUILD                 the whole demo
+#   run-demo.sh BUILD --render-only   only the synthetic drive, once (make demo-dashboard replays it)
 #
 # Where LCM's multicast goes: with a route for LCM's group (any machine with a default route), on this host with
 # LCM's default URL (ttl=0: nothing leaves the host; kuupvo-spy would see it too). Without one, as root, inside a
@@ -26,7 +29,8 @@ run_daemon() {
     tries=0
     while [ ! -e "$ready" ] && [ $tries -lt 100 ]; do sleep 0.1; tries=$((tries + 1)); done
     status=0
-    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum" || status=$?
+    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum" \
+        --annotated-video "$demo/annotated.mp4" || status=$?
     wait "$listener" || true
     rm -f "$ready"
     echo "demo: what kuupvo-listen received on LCM:"
@@ -50,6 +54,8 @@ if [ ! -f "$sequence/params.json" ]; then
         --out "$sequence"
 fi
 
+[ "${2:-}" = "--render-only" ] && exit 0
+
 echo "demo: running kuupvod on it at realtime pace (20 frames a second), publishing on LCM"
 if command -v ip >/dev/null 2>&1 && ip route get 239.255.76.67 >/dev/null 2>&1; then
     echo "demo: LCM on this host: $url"
@@ -60,10 +66,11 @@ elif command -v unshare >/dev/null 2>&1 && command -v ip >/dev/null 2>&1 && unsh
 else
     url="file://$demo/vo.lcmlog?mode=w"
     echo "demo: no multicast route and no network namespace: LCM writes its messages to $demo/vo.lcmlog"
-    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum"
+    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --trajectory "$demo/estimate.tum" \
+        --annotated-video "$demo/annotated.mp4"
 fi
 
 echo "demo: accuracy against the ground truth (SE(3) alignment: the poses are metric, scaled by the camera height and the wheel odometry)"
 "$bin/kuupvo-eval" --ref "$sequence/groundtruth.txt" --est "$demo/estimate.tum" --format tum --align se3 \
     --json "$demo/eval.json" --plot "$demo/trajectory.png"
-echo "demo: wrote $demo/estimate.tum, $demo/eval.json and the plot $demo/trajectory.png"
+echo "demo: wrote $demo/estimate.tum, $demo/eval.json, the plot $demo/trajectory.png and the annotated replay $demo/annotated.mp4"

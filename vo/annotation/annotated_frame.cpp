@@ -58,8 +58,8 @@ Result<cv::Mat> annotate_frame(const Odometry& odometry, int width, const cv::Ma
                           std::to_string(kMinWidth) + ", " + std::to_string(kMaxWidth) + "]");
     const bool own_view = !odometry.view.image.empty();
     const cv::Mat& source = own_view ? odometry.view.image : fallback;
-    if (source.empty()) return make_error("annotated frame: frame " + std::to_string(odometry.sequence) +
-                                          " has no image to draw on");
+    if (source.empty())
+        return make_error("annotated frame: frame " + std::to_string(odometry.sequence) + " has no image to draw on");
     if (source.depth() != CV_8U || (source.channels() != 1 && source.channels() != 3))
         return make_error("annotated frame: the image is not 8-bit grey or BGR");
 

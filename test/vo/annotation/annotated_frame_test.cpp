@@ -46,7 +46,8 @@ TEST_CASE("an inlier is drawn filled in its colour at its pixel, scaled to the r
     const cv::Vec3b outlier_centre = image.at<cv::Vec3b>(400, 500);
     CHECK(outlier_centre == cv::Vec3b(128, 128, 128));
     bool red_rim = false;
-    for (int dx = -8; dx <= 8; ++dx) red_rim |= image.at<cv::Vec3b>(400, 500 + dx) == colour_of(vo::PointStatus::outlier);
+    for (int dx = -8; dx <= 8; ++dx)
+        red_rim |= image.at<cv::Vec3b>(400, 500 + dx) == colour_of(vo::PointStatus::outlier);
     CHECK(red_rim);
     // Away from any point the frame is its grey, turned to colour.
     CHECK(image.at<cv::Vec3b>(20, 20) == cv::Vec3b(128, 128, 128));
@@ -70,9 +71,10 @@ TEST_CASE("the text strip carries the state, inliers over features, the keyframe
     metric.slip.slipping = true;
     odometry.metric = metric;
     text = vo::annotation_text(odometry);
-    CHECK(text[0] == "#42  lost  inliers 97 / 150  keyframe " + std::string(vo::rule_name(vo::KeyframeRule::match_ratio)) +
-                         "  resets 3");
-    CHECK(text[1] == "scale 0.512 m/unit +-3.4% (" + std::string(vo::scale_source_name(vo::ScaleSource::camera_height)) +
+    CHECK(text[0] == "#42  lost  inliers 97 / 150  keyframe " +
+                         std::string(vo::rule_name(vo::KeyframeRule::match_ratio)) + "  resets 3");
+    CHECK(text[1] == "scale 0.512 m/unit +-3.4% (" +
+                         std::string(vo::scale_source_name(vo::ScaleSource::camera_height)) +
                          ")  slip 41% SLIPPING  12.2 ms");
 
     // The strip is drawn: its rows hold light text pixels on the dark background.
