@@ -42,8 +42,8 @@ TEST_CASE("annotated replay: a PNG per frame named by its sequence, in a new or 
 
     const auto again = annotated_replay_sink(folder, 20);
     REQUIRE_FALSE(again.ok());
-    CHECK(again.message() == "--annotated-video: the folder " + folder +
-                                 " is not empty (its frames would mix with this run's)");
+    CHECK(again.message() ==
+          "--annotated-video: the folder " + folder + " is not empty (its frames would mix with this run's)");
     kuupvo::test::write_file(dir.file("file"), "x");
     CHECK_FALSE(annotated_replay_sink(dir.file("file"), 20).ok());
     const auto no_folder = annotated_replay_sink(dir.file("missing/out.mp4"), 20);

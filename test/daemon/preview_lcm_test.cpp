@@ -26,13 +26,14 @@ constexpr int kPreviewWidth = 320;
 
 }  // namespace
 
-TEST_CASE("preview: VO_PREVIEW carries JPEGs of preview.width over LCM multicast in a private network namespace "
-          "[skipped unless this process may unshare -n, e.g. as root]" *
-          doctest::skip(!kuupvo::test::has_data("kitti-mini-straight") ||
-                        !kuupvo::test::can_make_network_namespace())) {
+TEST_CASE(
+    "preview: VO_PREVIEW carries JPEGs of preview.width over LCM multicast in a private network namespace "
+    "[skipped unless this process may unshare -n, e.g. as root]" *
+    doctest::skip(!kuupvo::test::has_data("kitti-mini-straight") || !kuupvo::test::can_make_network_namespace())) {
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("preview");
-    nlohmann::json config = nlohmann::json::parse(kuupvo::test::read_text(kuupvo::test::source_path("config/kitti.json")));
+    nlohmann::json config =
+        nlohmann::json::parse(kuupvo::test::read_text(kuupvo::test::source_path("config/kitti.json")));
     config["frame_ring"]["name"] = ring.name;
     config["lcm"]["url"] = kUrl;
     config["preview"] = {{"enabled", true}, {"rate_hz", 10.0}, {"width", kPreviewWidth}, {"jpeg_quality", 60}};
@@ -49,20 +50,22 @@ TEST_CASE("preview: VO_PREVIEW carries JPEGs of preview.width over LCM multicast
             std::ofstream out(received);
             bool stopping = false;
             // Each preview's declared and decoded size, and the counts of the last status.
-            kuupvo::ipc::MessageSubscription<bot_core::image_t> previews(lcm, "VO_PREVIEW", [&](const bot_core::image_t& image) {
-                const cv::Mat decoded = cv::imdecode(image.data, cv::IMREAD_COLOR);
-                out << "preview " << image.width << " " << image.pixelformat << " " << decoded.cols << " "
-                    << decoded.rows << " " << image.height << "\n";
-            });
-            kuupvo::ipc::MessageSubscription<kuupvo::status_t> statuses(lcm, "VO_STATUS", [&](const kuupvo::status_t& s) {
-                if (s.state != kuupvo::status_t::STATE_STOPPING) return;
-                out << "stopping " << s.previews_published << " " << s.previews_dropped << "\n";
-                stopping = true;
-            });
-            kuupvo::test::ChildProcess kuupvod({kuupvo::test::built_program("kuupvod"), "--config", dir.file("kuupvod.json"),
-                                                "--replay", kuupvo::test::data_path("kitti-mini-straight"), "--pace",
-                                                "realtime", "--no-progress"},
-                                               dir.file("stdout"), dir.file("stderr"));
+            kuupvo::ipc::MessageSubscription<bot_core::image_t> previews(
+                lcm, "VO_PREVIEW", [&](const bot_core::image_t& image) {
+                    const cv::Mat decoded = cv::imdecode(image.data, cv::IMREAD_COLOR);
+                    out << "preview " << image.width << " " << image.pixelformat << " " << decoded.cols << " "
+                        << decoded.rows << " " << image.height << "\n";
+                });
+            kuupvo::ipc::MessageSubscription<kuupvo::status_t> statuses(
+                lcm, "VO_STATUS", [&](const kuupvo::status_t& s) {
+                    if (s.state != kuupvo::status_t::STATE_STOPPING) return;
+                    out << "stopping " << s.previews_published << " " << s.previews_dropped << "\n";
+                    stopping = true;
+                });
+            kuupvo::test::ChildProcess kuupvod(
+                {kuupvo::test::built_program("kuupvod"), "--config", dir.file("kuupvod.json"), "--replay",
+                 kuupvo::test::data_path("kitti-mini-straight"), "--pace", "realtime", "--no-progress"},
+                dir.file("stdout"), dir.file("stderr"));
             int exit_code = -1;
             for (int waited_ms = 0; waited_ms < 120'000 && !(stopping && exit_code >= 0); waited_ms += 50) {
                 lcm.handleTimeout(50);
@@ -102,7 +105,7 @@ TEST_CASE("preview: VO_PREVIEW carries JPEGs of preview.width over LCM multicast
     CHECK(published == previews);
     CHECK(dropped >= 0);
     const std::string summary = kuupvo::test::read_text(dir.file("stdout"));
-    CHECK(summary.find("  preview           " + std::to_string(published) + " published, " +
-                       std::to_string(dropped) + " dropped") != std::string::npos);
+    CHECK(summary.find("  preview           " + std::to_string(published) + " published, " + std::to_string(dropped) +
+                       " dropped") != std::string::npos);
     MESSAGE("kitti-mini-straight at realtime pace: ", previews, " previews received, ", dropped, " dropped");
 }

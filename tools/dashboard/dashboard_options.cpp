@@ -42,8 +42,8 @@ Result<DashboardOptions> parse_dashboard_options(const std::vector<std::string>&
             int port = 0;
             const char* port_end = value.data() + value.size();
             if (colon == std::string::npos || colon == 0 ||
-                std::from_chars(value.data() + colon + 1, port_end, port).ptr != port_end || colon + 1 == value.size() ||
-                port < 1 || port > 65535)
+                std::from_chars(value.data() + colon + 1, port_end, port).ptr != port_end ||
+                colon + 1 == value.size() || port < 1 || port > 65535)
                 return make_error("--listen: '" + value + "' is not ADDR:PORT (e.g. 127.0.0.1:8090, port 1-65535)");
             out.host = value.substr(0, colon);
             out.port = port;

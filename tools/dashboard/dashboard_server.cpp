@@ -119,7 +119,8 @@ void DashboardServer::install_routes() {
                 if (stopping_) return false;
                 *last_sent = state_.version();
                 *last_time = std::chrono::steady_clock::now();
-                const std::string event = "event: state\ndata: " + state_.state_json(clock_.now(), false).dump() + "\n\n";
+                const std::string event =
+                    "event: state\ndata: " + state_.state_json(clock_.now(), false).dump() + "\n\n";
                 return sink.write(event.data(), event.size());
             },
             [this](bool) { --event_streams_; });

@@ -195,8 +195,8 @@ nlohmann::json DashboardState::state_json(Timestamp now, bool with_history) cons
     } else if (status_) {
         j["slip"] = {{"known", status_->slip_known}, {"ratio", status_->slip_ratio}, {"slipping", status_->slipping}};
     }
-    j["preview"] = {{"number", previews_}, {"width", preview_width_}, {"height", preview_height_},
-                    {"utime", preview_utime_}};
+    j["preview"] = {
+        {"number", previews_}, {"width", preview_width_}, {"height", preview_height_}, {"utime", preview_utime_}};
     if (!with_history) return j;
     nlohmann::json history = nlohmann::json::array();
     for (const HistoryEntry& h : history_)

@@ -61,12 +61,14 @@ int main(int argc, char** argv) {
     ipc::LcmChannelsConfig channels;
     ipc::MessageSubscription<kuupvo::pose_t> poses(lcm, channels.pose,
                                                    [&](const kuupvo::pose_t& m) { state.add_pose(m, clock.now()); });
-    ipc::MessageSubscription<kuupvo::status_t> statuses(
-        lcm, channels.status, [&](const kuupvo::status_t& m) { state.add_status(m, clock.now()); });
+    ipc::MessageSubscription<kuupvo::status_t> statuses(lcm, channels.status, [&](const kuupvo::status_t& m) {
+        state.add_status(m, clock.now());
+    });
     ipc::MessageSubscription<kuupvo::slip_t> slips(lcm, channels.slip,
                                                    [&](const kuupvo::slip_t& m) { state.add_slip(m, clock.now()); });
-    ipc::MessageSubscription<bot_core::image_t> previews(
-        lcm, "VO_PREVIEW", [&](const bot_core::image_t& m) { state.add_preview(m, clock.now()); });
+    ipc::MessageSubscription<bot_core::image_t> previews(lcm, "VO_PREVIEW", [&](const bot_core::image_t& m) {
+        state.add_preview(m, clock.now());
+    });
 
     std::atomic<bool> running{true};
     std::thread receiver([&] {

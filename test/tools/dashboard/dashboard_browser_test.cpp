@@ -13,6 +13,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <fcntl.h>
@@ -63,10 +64,9 @@ class Browser {
 public:
     Browser(const std::string& chromium, const std::string& profile, const std::string& log) {
         int to_browser[2], from_browser[2];
-        REQUIRE(pipe(to_browser) == 0);
-        REQUIRE(pipe(from_browser) == 0);
+        if (pipe(to_browser) != 0 || pipe(from_browser) != 0) throw std::runtime_error("no pipe for Chromium");
         pid_ = fork();
-        REQUIRE(pid_ >= 0);
+        if (pid_ < 0) throw std::runtime_error("cannot fork for Chromium");
         if (pid_ == 0) {
             // Chromium reads commands on fd 3 and writes replies on fd 4.
             const int log_fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -90,17 +90,19 @@ public:
         waitpid(pid_, nullptr, 0);
     }
 
-    /// Sends a command (to the page's session once attached) and returns its result; an error reply throws.
+    /// Sends a command (to the page's session once attached) and returns its result; an error reply, a closed
+    /// pipe or 30 s without an answer throw.
     nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object(),
                         bool to_page = true) {
         nlohmann::json message = {{"id", ++last_id_}, {"method", method}, {"params", params}};
         if (to_page && !session_.empty()) message["sessionId"] = session_;
         const std::string text = message.dump() + '\0';
-        REQUIRE(write(out_, text.data(), text.size()) == static_cast<ssize_t>(text.size()));
+        if (write(out_, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+            throw std::runtime_error("cannot write to Chromium's DevTools pipe");
         while (true) {
             const nlohmann::json reply = next_message();
             if (!reply.contains("id") || reply["id"] != last_id_) continue;  // events, and others' replies
-            if (reply.contains("error")) FAIL_CHECK(method << ": " << reply["error"].dump());
+            if (reply.contains("error")) throw std::runtime_error(method + ": " + reply["error"].dump());
             return reply.value("result", nlohmann::json::object());
         }
     }
@@ -114,7 +116,8 @@ public:
     /// The value of a JavaScript expression in the page.
     nlohmann::json evaluate(const std::string& expression) {
         const nlohmann::json result = call("Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}});
-        return result["result"].value("value", nlohmann::json());
+        const auto value = result.find("result");
+        return value == result.end() ? nlohmann::json() : value->value("value", nlohmann::json());
     }
 
 private:
@@ -127,10 +130,10 @@ private:
                 return nlohmann::json::parse(text);
             }
             pollfd ready{in_, POLLIN, 0};
-            REQUIRE_MESSAGE(poll(&ready, 1, 30'000) == 1, "Chromium did not answer within 30 s");
+            if (poll(&ready, 1, 30'000) != 1) throw std::runtime_error("Chromium did not answer within 30 s");
             char chunk[65536];
             const ssize_t n = read(in_, chunk, sizeof chunk);
-            REQUIRE_MESSAGE(n > 0, "Chromium closed its DevTools pipe");
+            if (n <= 0) throw std::runtime_error("Chromium closed its DevTools pipe");
             buffer_.append(chunk, static_cast<std::size_t>(n));
         }
     }
@@ -149,23 +152,25 @@ struct PageReadings {
 
 PageReadings read_page(Browser& browser) {
     const nlohmann::json v = browser.evaluate(
-        "JSON.stringify({poses: Number(document.body.dataset.poses), previews: "
-        "Number(document.body.dataset.previewsLoaded), track: Number(document.body.dataset.trackDrawn), state: "
-        "document.getElementById('state').textContent})");
+        "JSON.stringify({poses: Number(document.body.dataset.poses) || 0, previews: "
+        "Number(document.body.dataset.previewsLoaded) || 0, track: Number(document.body.dataset.trackDrawn) || 0, "
+        "state: document.getElementById('state').textContent})");
     if (!v.is_string()) return {};
     const nlohmann::json j = nlohmann::json::parse(v.get<std::string>());
     return {j["poses"].get<int>(), j["previews"].get<int>(), j["track"].get<int>(), j["state"].get<std::string>()};
 }
 }  // namespace
 
-TEST_CASE("dashboard in Chromium: the pose count and the preview update and the trajectory is drawn, while a "
-          "replay publishes [skipped without Chromium (install-deps.sh --browser-test) or unshare -n]" *
-          doctest::skip(!chromium_path() || !kuupvo::test::has_data("kitti-mini-straight") ||
-                        !kuupvo::test::can_make_network_namespace())) {
+TEST_CASE(
+    "dashboard in Chromium: the pose count and the preview update and the trajectory is drawn, while a "
+    "replay publishes [skipped without Chromium (install-deps.sh --browser-test) or unshare -n]" *
+    doctest::skip(!chromium_path() || !kuupvo::test::has_data("kitti-mini-straight") ||
+                  !kuupvo::test::can_make_network_namespace())) {
     const auto started = std::chrono::steady_clock::now();
     kuupvo::test::TempDir dir;
     kuupvo::test::RingName ring("browser");
-    nlohmann::json config = nlohmann::json::parse(kuupvo::test::read_text(kuupvo::test::source_path("config/kitti.json")));
+    nlohmann::json config =
+        nlohmann::json::parse(kuupvo::test::read_text(kuupvo::test::source_path("config/kitti.json")));
     config["frame_ring"]["name"] = ring.name;
     config["lcm"]["url"] = kUrl;
     config["lcm"]["status_hz"] = 4.0;
@@ -181,47 +186,62 @@ TEST_CASE("dashboard in Chromium: the pose count and the preview update and the 
     if (child == 0) {
         if (!kuupvo::test::enter_private_multicast_namespace()) _exit(10);
         std::ofstream out(readings);
-        kuupvo::test::ChildProcess dashboard({kuupvo::test::built_program("kuupvo-dashboard"), "--listen", kDashboard,
-                                              "--lcm-url", kUrl},
-                                             dir.file("dashboard.out"), dir.file("dashboard.err"));
-        Browser browser(*chromium_path(), dir.file("profile"), dir.file("chromium.log"));
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the dashboard binds its port
-        browser.open_page(std::string("http://") + kDashboard + "/");
-        const PageReadings before = read_page(browser);
-        out << "before " << before.poses << " " << before.previews_loaded << " " << before.track_drawn << "\n";
-        kuupvo::test::ChildProcess kuupvod({kuupvo::test::built_program("kuupvod"), "--config",
-                                            dir.file("kuupvod.json"), "--replay",
-                                            kuupvo::test::data_path("kitti-mini-straight"), "--pace", "realtime",
-                                            "--no-progress"},
-                                           dir.file("kuupvod.out"), dir.file("kuupvod.err"));
-        // Readings twice a second until the page shows kuupvod's last status (51 frames at 10 Hz: about 5 s).
-        PageReadings page;
-        int first_poses = -1, first_previews = -1;
-        std::optional<int> exit_code;
-        for (int tries = 0; tries < 120; ++tries) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(500));
-            page = read_page(browser);
-            if (first_poses < 0 && page.poses > 0) {
-                first_poses = page.poses;
-                first_previews = page.previews_loaded;
+        try {
+            kuupvo::test::ChildProcess dashboard({kuupvo::test::built_program("kuupvo-dashboard"), "--listen",
+                                                  kDashboard, "--lcm-url", kUrl},
+                                                 dir.file("dashboard.out"), dir.file("dashboard.err"));
+            Browser browser(*chromium_path(), dir.file("profile"), dir.file("chromium.log"));
+            std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the dashboard binds its port
+            browser.open_page(std::string("http://") + kDashboard + "/");
+            // Until the page's script has run (it sets the counters it keeps in the body's data attributes).
+            const auto loaded = [&] {
+                return browser.evaluate("document.readyState === 'complete' && 'poses' in document.body.dataset") ==
+                       true;
+            };
+            for (int tries = 0; tries < 100 && !loaded(); ++tries)
+                std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            const PageReadings before = read_page(browser);
+            out << "before " << before.poses << " " << before.previews_loaded << " " << before.track_drawn << "\n";
+            kuupvo::test::ChildProcess kuupvod(
+                {kuupvo::test::built_program("kuupvod"), "--config", dir.file("kuupvod.json"), "--replay",
+                 kuupvo::test::data_path("kitti-mini-straight"), "--pace", "realtime", "--no-progress"},
+                dir.file("kuupvod.out"), dir.file("kuupvod.err"));
+            // Readings twice a second until the page shows kuupvod's last status (51 frames at 10 Hz: about 5 s).
+            PageReadings page;
+            int first_poses = -1, first_previews = -1;
+            std::optional<int> exit_code;
+            for (int tries = 0; tries < 120; ++tries) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(500));
+                page = read_page(browser);
+                if (first_poses < 0 && page.poses > 0) {
+                    first_poses = page.poses;
+                    first_previews = page.previews_loaded;
+                }
+                if (!exit_code) exit_code = kuupvod.wait_exit(0);
+                if (exit_code && page.state == "stopped") break;
             }
-            if (!exit_code) exit_code = kuupvod.wait_exit(0);
-            if (exit_code && page.state == "stopped") break;
+            out << "first " << first_poses << " " << first_previews << "\n";
+            out << "after " << page.poses << " " << page.previews_loaded << " " << page.track_drawn << " " << page.state
+                << "\n";
+            const nlohmann::json shot = browser.call("Page.captureScreenshot", {{"format", "png"}});
+            std::ofstream(screenshot, std::ios::binary) << base64_decode(shot.value("data", ""));
+            out << "exit " << exit_code.value_or(-1) << "\n";
+            out.close();  // _exit() flushes nothing
+        } catch (const std::exception& error) {
+            out << "error " << error.what() << "\n";
+            out.close();
+            _exit(20);
         }
-        out << "first " << first_poses << " " << first_previews << "\n";
-        out << "after " << page.poses << " " << page.previews_loaded << " " << page.track_drawn << " " << page.state
-            << "\n";
-        const nlohmann::json shot = browser.call("Page.captureScreenshot", {{"format", "png"}});
-        std::ofstream(screenshot, std::ios::binary) << base64_decode(shot.value("data", ""));
-        out << "exit " << exit_code.value_or(-1) << "\n";
         _exit(0);
     }
     int status = 0;
     REQUIRE(waitpid(child, &status, 0) == child);
     REQUIRE(WIFEXITED(status));
-    REQUIRE_MESSAGE(WEXITSTATUS(status) == 0, "10: no namespace or multicast route; otherwise see ",
-                    dir.file("chromium.log"));
+    REQUIRE_MESSAGE(WEXITSTATUS(status) == 0,
+                    "10: no namespace or multicast route; 20: ", kuupvo::test::read_text(readings),
+                    kuupvo::test::read_text(dir.file("chromium.log")));
 
+    INFO("the page's readings: ", kuupvo::test::read_text(readings));
     std::istringstream lines(kuupvo::test::read_text(readings));
     std::vector<int> before(3), first(2), after(3);
     std::string word, state;

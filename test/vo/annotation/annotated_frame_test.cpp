@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <cstdlib>
+
 #include <opencv2/core.hpp>
 
 #include "vo/annotation/annotated_frame.hpp"
@@ -29,6 +31,13 @@ cv::Vec3b colour_of(vo::PointStatus status) {
     return {c[0], c[1], c[2]};
 }
 
+/// Within antialiasing's blending of the colour (every channel within 40 of it).
+bool near(const cv::Vec3b& pixel, const cv::Vec3b& colour) {
+    for (int c = 0; c < 3; ++c)
+        if (std::abs(pixel[c] - colour[c]) > 40) return false;
+    return true;
+}
+
 }  // namespace
 
 TEST_CASE("an inlier is drawn filled in its colour at its pixel, scaled to the requested width") {
@@ -41,13 +50,13 @@ TEST_CASE("an inlier is drawn filled in its colour at its pixel, scaled to the r
     // Twice the size: the inlier sits at (200, 160), a filled disc.
     CHECK(image.at<cv::Vec3b>(160, 200) == colour_of(vo::PointStatus::inlier));
     // Its flow line runs back 20 px to the left, where it came from.
-    CHECK(image.at<cv::Vec3b>(160, 188) == colour_of(vo::PointStatus::inlier));
+    CHECK(near(image.at<cv::Vec3b>(160, 188), colour_of(vo::PointStatus::inlier)));
     // The outlier is a ring: its rim is red, its centre keeps the frame's grey.
     const cv::Vec3b outlier_centre = image.at<cv::Vec3b>(400, 500);
-    CHECK(outlier_centre == cv::Vec3b(128, 128, 128));
+    CHECK(near(outlier_centre, cv::Vec3b(128, 128, 128)));
     bool red_rim = false;
     for (int dx = -8; dx <= 8; ++dx)
-        red_rim |= image.at<cv::Vec3b>(400, 500 + dx) == colour_of(vo::PointStatus::outlier);
+        red_rim |= near(image.at<cv::Vec3b>(400, 500 + dx), colour_of(vo::PointStatus::outlier));
     CHECK(red_rim);
     // Away from any point the frame is its grey, turned to colour.
     CHECK(image.at<cv::Vec3b>(20, 20) == cv::Vec3b(128, 128, 128));
