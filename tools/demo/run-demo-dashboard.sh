@@ -18,12 +18,16 @@ tools/demo/run-demo.sh "$build" --render-only
 
 "$bin/kuupvo-dashboard" --listen "$listen" --lcm-url "$url" &
 dashboard=$!
-trap 'kill $dashboard 2>/dev/null; exit 0' INT TERM
+replay=""
+# kuupvod runs in the background so that the trap is heard at once; it stops both.
+trap 'kill $dashboard $replay 2>/dev/null; exit 0' INT TERM
 sleep 0.5
 kill -0 $dashboard 2>/dev/null || { echo "demo-dashboard: kuupvo-dashboard did not start" >&2; exit 1; }
 echo "demo-dashboard: open http://$listen/ in a browser; Ctrl-C ends the demo"
 while true; do
-    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --no-progress > /dev/null
+    "$bin/kuupvod" --replay "$sequence" --pace realtime --lcm-url "$url" --no-progress > /dev/null &
+    replay=$!
+    wait $replay || true
     echo "demo-dashboard: the drive ended; replaying it again in 5 s (the page marks the pause as stale)"
     sleep 5
 done
