@@ -15,6 +15,7 @@
 #include "common/camera_calibration.hpp"
 #include "common/clock.hpp"
 #include "common/result.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/command_line.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/frame_inputs.hpp"
@@ -67,6 +68,8 @@ private:
     std::unique_ptr<ipc::FrameRingReader> ring_reader_;
     std::unique_ptr<WheelFeed> wheels_;
     std::vector<FrameInputs> recorded_inputs_;  ///< --as-recorded only
+    std::unique_ptr<AnnotationWorker> preview_;
+    std::unique_ptr<AnnotationWorker> annotated_replay_;
 };
 
 }  // namespace kuupvo::daemon

@@ -13,6 +13,7 @@
 
 #include "capture/frame_source.hpp"
 #include "common/result.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/process_stats.hpp"
 #include "vo/pipeline.hpp"
@@ -60,6 +61,9 @@ public:
     void set_scale(const vo::MetricOdometry& last, const std::string& wheel_source);
     /// A slip episode detected from `start` to `end` (capture times of its first and last frames).
     void add_slip_episode(Timestamp start, Timestamp end) { slip_episodes_.push_back({start, end}); }
+    /// The annotated preview's and the annotated replay's totals, for those that ran.
+    void set_preview(const AnnotationWorker::Counters& counters) { preview_ = counters; }
+    void set_annotated_replay(const AnnotationWorker::Counters& counters) { annotated_replay_ = counters; }
     const std::vector<std::pair<Timestamp, Timestamp>>& slip_episodes() const { return slip_episodes_; }
 
     std::uint64_t frames() const { return frames_; }
@@ -103,6 +107,7 @@ private:
     std::string wheel_source_;
     std::vector<std::pair<Timestamp, Timestamp>> slip_episodes_;
     bool complete_ = false;
+    std::optional<AnnotationWorker::Counters> preview_, annotated_replay_;
 };
 
 }  // namespace kuupvo::daemon

@@ -14,6 +14,7 @@
 #include "common/clock.hpp"
 #include "common/frame.hpp"
 #include "common/log.hpp"
+#include "daemon/annotation_worker.hpp"
 #include "daemon/capture_thread.hpp"
 #include "daemon/frame_budget.hpp"
 #include "daemon/frame_inputs.hpp"
@@ -33,6 +34,9 @@ struct VoLoopSinks {
     TrajectoryRecorder& trajectory;
     RunSummary& summary;
     LoopReporter& reporter;
+    /// Each processed frame is offered to these, after its pose is out and its work timed; nullptr: none.
+    AnnotationWorker* preview = nullptr;
+    AnnotationWorker* annotated_replay = nullptr;
 };
 
 /// Where a frame's latency (to its pose's publication) is counted from.
