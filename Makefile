@@ -139,7 +139,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy bench config-reference deps install clean help
+.PHONY: all test sanitize-test system-test deb package-test demo accuracy bench config-reference deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -182,6 +182,26 @@ system-test: all
 	rm -rf $(SYSTEM_TEST_INSTALL)
 	$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(SYSTEM_TEST_INSTALL) PREFIX=/usr/local
 	test/system/run-system-test.sh $(BUILD) $(SYSTEM_TEST_INSTALL)
+
+# Debian packages (debian/: kuupvo, kuupvo-tools, kuupvo-lcmtypes) into $(BUILD)/deb, from this build tree: after
+# `make test` nothing is compiled again. The version is debian/changelog's. lintian must find no error or warning
+# (those it cannot fix are explained in debian/). ARCH=arm64 cross-builds (README); the default is this machine's.
+# `make package-test` installs, upgrades and purges them in a fresh Debian 12 chroot (test/system/package-test.sh).
+DEB_DIR   := $(BUILD)/deb
+DEB_ARCH  := $(shell dpkg --print-architecture 2>/dev/null)
+ARCH      ?= $(DEB_ARCH)
+deb:
+	@tools/build/install-deps.sh --package
+	@[ "$(ARCH)" = "$(DEB_ARCH)" ] || { echo "deb: ARCH=$(ARCH) needs the $(ARCH) sysroot and cross toolchain (README: Install), not there yet" >&2; exit 1; }
+	dpkg-checkbuilddeps
+	rm -rf $(DEB_DIR) && mkdir -p $(DEB_DIR)
+	$(MAKE) --no-print-directory -f debian/rules clean
+	DEB_BUILD_OPTIONS="nocheck $(DEB_BUILD_OPTIONS)" $(MAKE) --no-print-directory -f debian/rules BUILD_TREE=$(BUILD) \
+		DEB_DESTDIR=$(CURDIR)/$(DEB_DIR) binary
+	lintian --fail-on error,warning $(DEB_DIR)/*.deb
+
+package-test: deb
+	test/system/package-test.sh $(BUILD) $(DEB_DIR)
 
 deps:
 	@tools/build/install-deps.sh

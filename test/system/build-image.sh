@@ -31,14 +31,10 @@ fail() {
 }
 
 # The apt sources of this machine: the mirror the image is built from.
-sources=""
-[ -f /etc/apt/sources.list ] && grep -q '^[[:space:]]*deb' /etc/apt/sources.list && sources="/etc/apt/sources.list"
-for file in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
-    [ -f "$file" ] && sources="$sources $file"
-done
-[ -n "$sources" ] || fail "this machine has no apt sources to build the image from"
+# shellcheck source=apt-sources.sh
+. "$(dirname "$0")/apt-sources.sh"
 
-key=$( { cat "$0"; echo "$suite $arch"; echo "$packages"; echo "$module_package"; for s in $sources; do cat "$s"; done; } |
+key=$( { cat "$0" "$(dirname "$0")/apt-sources.sh"; echo "$suite $arch"; echo "$packages"; echo "$module_package"; for s in $sources; do cat "$s"; done; } |
        sha256sum | cut -c1-16)
 image=$cache/image-$key
 if [ -f "$image/complete" ]; then

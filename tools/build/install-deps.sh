@@ -5,7 +5,12 @@
 # which the VM image's v4l2loopback is built), which the other targets never ask for.
 # Works as root, uses sudo otherwise.
 set -eu
-if [ "${1:-}" = "--system-test" ]; then
+if [ "${1:-}" = "--package" ]; then
+    # make deb and make package-test: Debian's packaging tools, and mmdebstrap for the package test's chroot.
+    PACKAGES="dpkg-dev debhelper help2man lintian mmdebstrap"
+    shift
+    set -- --if-missing
+elif [ "${1:-}" = "--system-test" ]; then
     PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs linux-headers-amd64"
     shift
     set -- --if-missing
