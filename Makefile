@@ -196,7 +196,7 @@ deb:
 	dpkg-checkbuilddeps
 	rm -rf $(DEB_DIR) && mkdir -p $(DEB_DIR)
 	$(MAKE) --no-print-directory -f debian/rules clean
-	DEB_BUILD_OPTIONS="nocheck $(DEB_BUILD_OPTIONS)" $(MAKE) --no-print-directory -f debian/rules BUILD_TREE=$(BUILD) \
+	+DEB_BUILD_OPTIONS="nocheck $(DEB_BUILD_OPTIONS)" $(MAKE) --no-print-directory -f debian/rules BUILD_TREE=$(BUILD) \
 		DEB_DESTDIR=$(CURDIR)/$(DEB_DIR) binary
 	lintian --fail-on error,warning $(DEB_DIR)/*.deb
 
@@ -226,6 +226,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | deb [ARCH=] | package-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
 #include <sys/mman.h>
@@ -50,6 +51,29 @@ const std::array<GreyFriendlyFormat, 5> kGreyFriendlyFormats{{
     {lc::formats::YUYV, PixelFormat::yuyv},
     {lc::formats::UYVY, PixelFormat::uyvy},
 }};
+
+// The oldest libcamera this file builds against is upstream's master of 2021-12-04 (SharedFD::get); the newest
+// checked is 0.7.2 (tools/build/check-libcamera-api.sh compiles this file against each release's headers).
+template <typename Plane>
+concept MappablePlane = requires(const Plane& plane) {
+    plane.fd.get();
+    plane.offset;
+};
+static_assert(MappablePlane<lc::FrameBuffer::Plane>,
+              "libcamera is older than this code supports (2021-12-04 on: FrameBuffer::Plane with a SharedFD and an "
+              "offset)");
+
+/// The request's SensorTimestamp in ns, 0 when the pipeline set none. ControlList::get returns a std::optional from
+/// libcamera 0.0.1 on and the value itself (0 when unset) in the snapshots before, as Ubuntu 22.04 ships one.
+template <typename Metadata>
+std::int64_t sensor_timestamp_ns(const Metadata& metadata) {
+    const auto value = metadata.get(lc::controls::SensorTimestamp);
+    if constexpr (std::is_integral_v<std::remove_const_t<decltype(value)>>) {
+        return value;
+    } else {
+        return value.value_or(0);
+    }
+}
 
 /// The first plane of one FrameBuffer, mapped for reading.
 class MappedPlane {
@@ -320,9 +344,9 @@ Result<bool> LibcameraSession::wait_frame(int timeout_ms, Frame& frame, FrameSou
     RawImage raw = layout_;
     raw.bytes = planes_[newest->cookie()].bytes(buffer->metadata().planes().front().bytesused);
     const Status converted = convert_to_grey(raw, frame.image, scratch_);
-    const auto sensor_time = newest->metadata().get(lc::controls::SensorTimestamp);
+    const std::int64_t sensor_time = sensor_timestamp_ns(newest->metadata());
     frame.capture_time =
-        Timestamp::from_ns(sensor_time ? *sensor_time : static_cast<std::int64_t>(buffer->metadata().timestamp));
+        Timestamp::from_ns(sensor_time != 0 ? sensor_time : static_cast<std::int64_t>(buffer->metadata().timestamp));
     if (auto status = requeue(newest); !status) return status.error();
     if (!converted) {
         ++counters.images_skipped;

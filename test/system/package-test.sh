@@ -6,8 +6,8 @@
 #      there, and the programs load their libraries and read the installed config;
 #   2. an upgrade whose kuupvod.json changed replaces the operator's untouched one; after the operator edits it, an
 #      upgrade that changes it again keeps the edit (the new one beside it as .dpkg-dist), and the unit stays enabled;
-#   3. purging removes every file the packages and their scripts made (the dependencies are purged too, so the
-#      chroot's file list must equal the one before the install); the user kuupvo stays, as Debian policy has it.
+#   3. purging removes every file the packages and their scripts made (the chroot's file list must equal the one
+#      taken once the dependencies were in); the user kuupvo stays, as Debian policy has it.
 # The newer versions are the built .debs with a higher version and a changed kuupvod.json, so that no second build
 # is needed. Each check is a PASS or FAIL line; any FAIL fails the run.
 #
@@ -51,11 +51,22 @@ mkdir -p "$work" || fail "cannot make $work"
 # the chroot, so nothing is started).
 say "a fresh Debian 12 ($arch) chroot"
 # shellcheck disable=SC2086
+# The package lists are kept (--skip) for apt in the chroot.
+# dpkg's unsafe I/O: no fsync for a chroot thrown away after, which halves the time of the installs.
 mmdebstrap --mode=root --variant=apt --arch="$arch" --format=directory --include=systemd,systemd-sysv \
+    --skip=cleanup/apt/lists --dpkgopt=force-unsafe-io \
     bookworm "$root" $sources > "$work/mmdebstrap.log" 2>&1 ||
     fail "mmdebstrap failed: $(tail -n 5 "$work/mmdebstrap.log")"
 mount -t proc proc "$root/proc" || fail "cannot mount /proc in the chroot"
 mkdir -p "$root/debs" && cp "$debs"/*.deb "$root/debs/" || fail "cannot copy the packages into the chroot"
+
+# The dependencies first, as apt resolves the packages' Depends (Recommends left out: OpenCV's bring a desktop's
+# worth of libraries), so that the file list taken next is what the purge must restore.
+say "the packages' dependencies from the mirror"
+depends="$(dpkg-deb -f "$debs/kuupvo_${version}_$arch.deb" Depends), $(dpkg-deb -f "$debs/kuupvo-tools_${version}_$arch.deb" Depends)"
+in_root env DEBIAN_FRONTEND=noninteractive apt-get satisfy -y -q --no-install-recommends "$depends" \
+    > "$work/dependencies.log" 2>&1 || fail "apt cannot satisfy the dependencies: $(tail -n 5 "$work/dependencies.log")"
+check dependencies-from-debian 0 "$(grep -E '^[0-9]+ upgraded' "$work/dependencies.log")"
 
 # The chroot's files, for the purge: everything but what apt, dpkg and the logs keep for themselves.
 list_files() {
@@ -65,11 +76,13 @@ list_files() {
 }
 list_files > "$work/files-before.txt"
 cp "$root/etc/passwd" "$work/passwd-before"
+[ -s "$work/files-before.txt" ] || fail "cannot list the chroot's files"
 
 apt_install() {  # LOG ARGS...: apt-get install as an unattended upgrade does it (the operator's conffiles kept)
     log=$1
     shift
-    in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q -o Dpkg::Options::=--force-confdef \
+    in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+        -o Dpkg::Options::=--force-confdef \
         -o Dpkg::Options::=--force-confold "$@" > "$work/$log" 2>&1
 }
 
@@ -85,11 +98,13 @@ for path in /usr/bin/kuupvod /usr/bin/kuupvo-listen /usr/bin/kuupvo-calibrate /u
     [ -e "$root$path" ] || missing="$missing $path"
 done
 [ -z "$missing" ]
-check files $? "${missing:+missing:$missing}${missing:-daemon, tools, unit, sysusers, modules-load, conffile, examples}"
+if [ -n "$missing" ]; then detail="missing:$missing"; else detail="daemon, tools, unit, sysusers, modules-load, conffile, examples"; fi
+check files $? "$detail"
 grep -q "^ExecStart=/usr/bin/kuupvod --config /etc/kuupvo/kuupvod.json$" "$root/lib/systemd/system/kuupvod.service"
 check unit-execstart $? "$(grep '^ExecStart=' "$root/lib/systemd/system/kuupvod.service")"
 unresolved=$(for program in kuupvod kuupvo-listen kuupvo-calibrate kuupvo-synth kuupvo-eval kuupvo-feed; do
-                 in_root ldd "/usr/bin/$program" | grep "not found" | sed "s|^|$program: |"
+                 in_root ldd "/usr/bin/$program" > "$work/ldd.txt" 2>&1 || echo "$program: ldd failed"
+                 grep "not found" "$work/ldd.txt" | sed "s|^|$program: |"
              done)
 [ -z "$unresolved" ]
 check libraries-resolved $? "${unresolved:-every program loads its libraries from the packages apt chose}"
@@ -156,15 +171,14 @@ rc=$?
 check daemon-reads-edited-conffile $? "kuupvod --print-config exit $rc, $(grep -o '"level": "[a-z]*"' \
     "$work/print-config-2.json")"
 
-# 3. Purge, the dependencies with them.
-say "apt-get purge kuupvo kuupvo-tools, then autoremove --purge"
-{ in_root env DEBIAN_FRONTEND=noninteractive apt-get purge -y -q kuupvo kuupvo-tools &&
-  in_root env DEBIAN_FRONTEND=noninteractive apt-get autoremove --purge -y -q; } > "$work/purge.log" 2>&1
-check purge $? "$(grep -E '^[0-9]+ upgraded' "$work/purge.log" | paste -sd';')"
+# 3. Purge.
+say "apt-get purge kuupvo kuupvo-tools"
+in_root env DEBIAN_FRONTEND=noninteractive apt-get purge -y -q kuupvo kuupvo-tools > "$work/purge.log" 2>&1
+check purge $? "$(grep -E '^[0-9]+ upgraded' "$work/purge.log")"
 list_files > "$work/files-after.txt"
 left=$(comm -13 "$work/files-before.txt" "$work/files-after.txt" | paste -sd' ')
 gone=$(comm -23 "$work/files-before.txt" "$work/files-after.txt" | paste -sd' ')
-[ -z "$left" ] && [ -z "$gone" ]
+[ -z "$left" ] && [ -z "$gone" ] && [ ! -e "$root/usr/bin/kuupvod" ] && in_root getent passwd kuupvo > /dev/null
 check purge-leaves-no-file $? "${left:+left: $left }${gone:+gone: $gone}${left:-${gone:-the file list equals the one before the install}}"
 added_users=$(diff "$work/passwd-before" "$root/etc/passwd" | sed -n 's/^> //p' | cut -d: -f1 | paste -sd' ')
 [ "$added_users" = kuupvo ]
