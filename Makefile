@@ -185,14 +185,15 @@ system-test: all
 
 # Debian packages (debian/: kuupvo, kuupvo-tools, kuupvo-lcmtypes) into $(BUILD)/deb, from this build tree: after
 # `make test` nothing is compiled again. The version is debian/changelog's. lintian must find no error or warning
-# (those it cannot fix are explained in debian/). ARCH=arm64 cross-builds (README); the default is this machine's.
+# (those it cannot fix are explained in debian/). Another ARCH= than this machine's is refused for now (README).
 # `make package-test` installs, upgrades and purges them in a fresh Debian 12 chroot (test/system/package-test.sh).
 DEB_DIR   := $(BUILD)/deb
 DEB_ARCH  := $(shell dpkg --print-architecture 2>/dev/null)
-ARCH      ?= $(DEB_ARCH)
+# Only ARCH= on the command line counts: kernel and cross build environments export ARCH with other meanings.
+DEB_TARGET_ARCH := $(if $(filter command line,$(origin ARCH)),$(ARCH),$(DEB_ARCH))
 deb:
 	@tools/build/install-deps.sh --package
-	@[ "$(ARCH)" = "$(DEB_ARCH)" ] || { echo "deb: ARCH=$(ARCH) needs the $(ARCH) sysroot and cross toolchain (README: Install), not there yet" >&2; exit 1; }
+	@[ "$(DEB_TARGET_ARCH)" = "$(DEB_ARCH)" ] || { echo "deb: ARCH=$(DEB_TARGET_ARCH): cross-built packages are not made yet (debian/README.source says what they need)" >&2; exit 1; }
 	dpkg-checkbuilddeps
 	rm -rf $(DEB_DIR) && mkdir -p $(DEB_DIR)
 	$(MAKE) --no-print-directory -f debian/rules clean
