@@ -143,7 +143,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo demo-dashboard accuracy bench config-reference deps install clean help
+.PHONY: all test sanitize-test system-test deb package-test demo demo-dashboard accuracy bench config-reference deps install clean help
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -191,6 +191,27 @@ system-test: all
 	$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(SYSTEM_TEST_INSTALL) PREFIX=/usr/local
 	test/system/run-system-test.sh $(BUILD) $(SYSTEM_TEST_INSTALL)
 
+# Debian packages (debian/: kuupvo, kuupvo-tools, kuupvo-lcmtypes) into $(BUILD)/deb, from this build tree: after
+# `make test` nothing is compiled again. The version is debian/changelog's. lintian must find no error or warning
+# (those it cannot fix are explained in debian/). Another ARCH= than this machine's is refused for now (README).
+# `make package-test` installs, upgrades and purges them in a fresh Debian 12 chroot (test/system/package-test.sh).
+DEB_DIR   := $(BUILD)/deb
+DEB_ARCH  := $(shell dpkg --print-architecture 2>/dev/null)
+# Only ARCH= on the command line counts: kernel and cross build environments export ARCH with other meanings.
+DEB_TARGET_ARCH := $(if $(filter command line,$(origin ARCH)),$(ARCH),$(DEB_ARCH))
+deb:
+	@tools/build/install-deps.sh --package
+	@[ "$(DEB_TARGET_ARCH)" = "$(DEB_ARCH)" ] || { echo "deb: ARCH=$(DEB_TARGET_ARCH): cross-built packages are not made yet (debian/README.source says what they need)" >&2; exit 1; }
+	dpkg-checkbuilddeps
+	rm -rf $(DEB_DIR) && mkdir -p $(DEB_DIR)
+	$(MAKE) --no-print-directory -f debian/rules clean
+	+DEB_BUILD_OPTIONS="nocheck $(DEB_BUILD_OPTIONS)" $(MAKE) --no-print-directory -f debian/rules BUILD_TREE=$(BUILD) \
+		DEB_DESTDIR=$(CURDIR)/$(DEB_DIR) binary
+	lintian --fail-on error,warning $(DEB_DIR)/*.deb
+
+package-test: deb
+	test/system/package-test.sh $(BUILD) $(DEB_DIR)
+
 deps:
 	@tools/build/install-deps.sh
 
@@ -218,6 +239,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | demo-dashboard | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | deb [ARCH=] | package-test | demo | demo-dashboard | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
