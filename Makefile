@@ -18,6 +18,9 @@ CXX      ?= g++
 CXXSTD   := -std=c++20
 OPT      := -O2 -g
 WARN     := -Wall -Wextra -Wpedantic -Werror
+# No fused multiply-adds where the source has none: GCC contracts a*b+c by default where the CPU has FMA (aarch64's
+# baseline, not x86-64's), which would make the rover's trajectories differ from x86-64's (docs/decisions.md).
+FP       := -ffp-contract=off
 ifneq ($(SANITIZE),)
 # -O1 -g1 (line tables only) is what sanitizer reports need; full -g under ASan and UBSan takes 2.5 times as long
 # to compile, which was most of CI's time.
@@ -30,7 +33,7 @@ TOOLS    := $(patsubst tools/%/main.cpp,%,$(wildcard tools/*/main.cpp))
 
 # Dependency flags and optional features are probed once into $(BUILD)/config.mk; make rebuilds it (and so first
 # installs missing Debian packages) whenever it is absent, then restarts with its values.
-NO_CONFIG_GOALS := deps clean help
+NO_CONFIG_GOALS := deps clean help cross-arm64 cross-test
 ifeq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 else
 include $(BUILD)/config.mk
@@ -42,7 +45,7 @@ $(BUILD)/config.mk: tools/build/probe-config.sh tools/build/install-deps.sh
 	@tools/build/probe-config.sh $(BUILD) > $@.tmp && mv $@.tmp $@
 
 CPPFLAGS := -I. -I$(BUILD)/generated -MMD -MP
-CXXFLAGS := $(CXXSTD) $(OPT) $(WARN) $(DEP_CFLAGS)
+CXXFLAGS := $(CXXSTD) $(OPT) $(WARN) $(FP) $(DEP_CFLAGS)
 LDLIBS   := $(DEP_LIBS) -lpthread
 LDFLAGS  := $(LDSAN)
 
@@ -185,6 +188,18 @@ system-test: all
 
 deps:
 	@tools/build/install-deps.sh
+
+# The rover's arm64 (tools/build/cross-arm64.sh): every program and the test binary cross-compiled into
+# $(BUILD)/arm64 against an arm64 Debian sysroot cached under $(BUILD)/cross/, and the tests run under user-mode
+# emulation (CROSS_TEST_ARGS: doctest arguments; by default the subset that fits CI). `binaries` is what the cross
+# build makes: all of `all` but the jar and the Python modules, which are not the architecture's.
+.PHONY: binaries cross-arm64 cross-test
+binaries: $(LCM_HEADERS) $(BINS) $(TEST_BIN)
+cross-arm64:
+	@tools/build/install-deps.sh --cross
+	+tools/build/cross-arm64.sh build $(BUILD) binaries
+cross-test: cross-arm64
+	tools/build/cross-arm64.sh test $(BUILD) $(CROSS_TEST_ARGS)
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)/etc/kuupvo $(DESTDIR)$(PREFIX)/share/kuupvo

@@ -28,8 +28,16 @@ std::string read_text(const std::string& file) {
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_file,
                            const std::string& stderr_file) {
+    // Under user-mode emulation (tools/build/cross-arm64.sh) the built programs are another architecture's: the
+    // emulator named in $KUUPVO_PROGRAM_RUNNER, with its arguments, runs them.
+    std::vector<std::string> command;
+    if (const char* runner = std::getenv("KUUPVO_PROGRAM_RUNNER"); runner != nullptr) {
+        std::istringstream words(runner);
+        for (std::string word; words >> word;) command.push_back(word);
+    }
+    command.insert(command.end(), argv.begin(), argv.end());
     std::vector<char*> args;
-    for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
+    for (const std::string& arg : command) args.push_back(const_cast<char*>(arg.c_str()));
     args.push_back(nullptr);
     pid_ = fork();
     if (pid_ == 0) {

@@ -18,7 +18,8 @@ std::string read_text(const std::string& file);
 class ChildProcess {
 public:
     /// Starts argv[0] with the rest as arguments and this process's environment; stdout and stderr go to the
-    /// files. A failed exec makes the child exit with 127.
+    /// files. A failed exec makes the child exit with 127. $KUUPVO_PROGRAM_RUNNER, when set, goes before argv (an
+    /// emulator and its arguments, for another architecture's build).
     ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_file, const std::string& stderr_file);
     /// Kills the child if it still runs.
     ~ChildProcess();

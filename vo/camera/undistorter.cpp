@@ -68,7 +68,7 @@ Undistorter::Undistorter(CameraModel camera, CameraModel pinhole_model, cv::Mat 
     remap(probe, by_remap, cv::Rect(cv::Point(), map_xy_.size()));
     shift(*shift_, probe, by_shift);
     if (cv::norm(by_remap, by_shift, cv::NORM_INF) != 0) {
-        log::warn("undistort", "the shift path differs from cv::remap in this OpenCV; every frame takes cv::remap");
+        log::warn("undistort", "the shift path differs from cv::remap in this OpenCV; it falls back to OpenCV");
         shift_.reset();
     }
 }

@@ -6,6 +6,8 @@
 #include <opencv2/core/softfloat.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/log.hpp"
+
 namespace kuupvo::vo {
 
 namespace {
@@ -50,6 +52,9 @@ const ExactLinearResize::Plan& ExactLinearResize::plan(cv::Size from, cv::Size t
     cv::resize(probe, by_opencv, to, 0, 0, cv::INTER_LINEAR_EXACT);
     run(p, probe, here);
     p.same_as_opencv = cv::norm(by_opencv, here, cv::NORM_INF) == 0;
+    if (!p.same_as_opencv)
+        log::warn("resize", log::str("the exact resize from ", from.width, "x", from.height, " to ", to.width, "x",
+                                     to.height, " differs from cv::resize in this OpenCV; it falls back to OpenCV"));
     plans_.push_back(std::move(p));
     return plans_.back();
 }

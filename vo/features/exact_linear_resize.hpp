@@ -9,7 +9,7 @@
 //
 // Every pair of sizes is checked once against cv::resize on a random image; where the two differ (an OpenCV whose
 // INTER_LINEAR_EXACT is not this, or a hardware abstraction layer that takes the call), that pair goes on through
-// cv::resize.
+// cv::resize, and a warning says so.
 #include <cstdint>
 #include <vector>
 

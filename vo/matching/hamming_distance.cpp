@@ -7,6 +7,10 @@
 #include <immintrin.h>
 #define KUUPVO_X86_HAMMING_KERNELS 1
 #endif
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+#define KUUPVO_NEON_HAMMING_KERNEL 1
+#endif
 
 namespace kuupvo::vo {
 
@@ -38,6 +42,16 @@ inline void offer(TwoNearest& n, int index, int distance) {
         n.index = index;
     } else if (distance < n.second_distance) {
         n.second_distance = distance;
+    }
+}
+
+/// Offers the rows of a vector's lanes whose bit is set in `closer` (distances in `distances`), lowest row first.
+template <class Distance>
+inline void offer_lanes(TwoNearest& best, int first_row, unsigned closer, const Distance* distances) {
+    while (closer != 0) {
+        const int lane = __builtin_ctz(closer);
+        closer &= closer - 1;
+        offer(best, first_row + lane, static_cast<int>(distances[lane]));
     }
 }
 
@@ -89,15 +103,6 @@ void pack_blocks(const cv::Mat& descriptors, std::vector<std::uint64_t>& blocks)
     }
 }
 
-/// Offers the block's rows whose bit is set in `closer` (distances in `distances`), lowest row first.
-inline void offer_block(TwoNearest& best, int first_row, unsigned closer, const std::uint64_t* distances) {
-    while (closer != 0) {
-        const int lane = __builtin_ctz(closer);
-        closer &= closer - 1;
-        offer(best, first_row + lane, static_cast<int>(distances[lane]));
-    }
-}
-
 /// The mask of a block's rows that exist.
 inline unsigned rows_in_block(int block, int train_rows) {
     const int rows = std::min(kBlockRows, train_rows - block * kBlockRows);
@@ -127,7 +132,47 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_blocks_avx512(co
             if (b == block_count - 1) closer &= rows_in_block(b, train_rows);
             if (closer == 0) continue;
             _mm512_store_si512(distances, d);
-            offer_block(best, b * kBlockRows, closer, distances);
+            offer_lanes(best, b * kBlockRows, closer, distances);
+        }
+        of_query[q] = best;
+    }
+}
+#endif
+
+#ifdef KUUPVO_NEON_HAMMING_KERNEL
+// ORB's 32-byte descriptors on the Jetson's ARM cores, four train rows at a time: each row's XOR with the query
+// counted per byte (CNT), the four rows' 16-byte counts folded by pairwise adds into one 32-bit lane per row, so that
+// one compare finds the rows nearer than the second nearest so far. The train rows are the portable loop's packed
+// rows, the last group padded with zero rows that its mask drops; the rows that pass go through offer() in index
+// order, so the results are the portable loop's, ties included.
+constexpr int kNeonRows = 4, kNeonWords = 4;
+
+void nearest_rows_neon(const std::uint64_t* query, int query_rows, const std::uint64_t* train, int train_rows,
+                       TwoNearest* of_query) {
+    const int groups = (train_rows + kNeonRows - 1) / kNeonRows;
+    const unsigned last_group_rows = (1u << (train_rows - (groups - 1) * kNeonRows)) - 1;
+    const uint32x4_t lane_bits = {1, 2, 4, 8};
+    alignas(16) std::uint32_t distances[kNeonRows];
+    for (int q = 0; q < query_rows; ++q) {
+        const auto* a = reinterpret_cast<const std::uint8_t*>(query + static_cast<std::size_t>(q) * kNeonWords);
+        const uint8x16_t a0 = vld1q_u8(a), a1 = vld1q_u8(a + 16);
+        TwoNearest best;
+        for (int g = 0; g < groups; ++g) {
+            const auto* t =
+                reinterpret_cast<const std::uint8_t*>(train + static_cast<std::size_t>(g) * kNeonRows * kNeonWords);
+            // Per byte at most 16 bits; folded, at most 256 a row.
+            uint8x16_t counts[kNeonRows];
+            for (int r = 0; r < kNeonRows; ++r)
+                counts[r] = vaddq_u8(vcntq_u8(veorq_u8(a0, vld1q_u8(t + 32 * r))),
+                                     vcntq_u8(veorq_u8(a1, vld1q_u8(t + 32 * r + 16))));
+            const uint8x16_t folded = vpaddq_u8(vpaddq_u8(counts[0], counts[1]), vpaddq_u8(counts[2], counts[3]));
+            const uint32x4_t d = vpaddlq_u16(vpaddlq_u8(folded));
+            const uint32x4_t nearer = vcltq_u32(d, vdupq_n_u32(static_cast<std::uint32_t>(best.second_distance)));
+            unsigned closer = vaddvq_u32(vandq_u32(nearer, lane_bits));
+            if (g == groups - 1) closer &= last_group_rows;
+            if (closer == 0) continue;
+            vst1q_u32(distances, d);
+            offer_lanes(best, g * kNeonRows, closer, distances);
         }
         of_query[q] = best;
     }
@@ -166,6 +211,9 @@ std::vector<HammingKernel> hamming_kernels_available() {
     if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
         kernels.push_back(HammingKernel::avx512);
 #endif
+#ifdef KUUPVO_NEON_HAMMING_KERNEL
+    kernels.push_back(HammingKernel::neon);  // NEON is part of every aarch64 CPU
+#endif
     kernels.push_back(HammingKernel::portable);
     return kernels;
 }
@@ -180,8 +228,9 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
                      std::vector<TwoNearest>* nearest_query_of_train, HammingKernel kernel) {
     CV_Assert(query.type() == CV_8U && train.type() == CV_8U &&
               (query.empty() || train.empty() || query.cols == train.cols));
-    static const bool has_avx512 = hamming_kernels_available().front() == HammingKernel::avx512;
-    CV_Assert(kernel != HammingKernel::avx512 || has_avx512);  // its instructions would stop the process
+    static const std::vector<HammingKernel> available = hamming_kernels_available();
+    // A vector kernel's instructions on a CPU without them would stop the process.
+    CV_Assert(std::find(available.begin(), available.end(), kernel) != available.end());
     nearest_train_of_query.assign(static_cast<std::size_t>(query.rows), TwoNearest{});
     if (nearest_query_of_train != nullptr)
         nearest_query_of_train->assign(static_cast<std::size_t>(train.rows), TwoNearest{});
@@ -190,7 +239,7 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
     std::vector<std::uint64_t> packed_query, packed_train;
     pack_words(query, words, packed_query);
 #ifdef KUUPVO_X86_HAMMING_KERNELS
-    if (kernel != HammingKernel::portable && query.cols == kBlockWords * 8 && nearest_query_of_train == nullptr) {
+    if (kernel == HammingKernel::avx512 && query.cols == kBlockWords * 8 && nearest_query_of_train == nullptr) {
         pack_blocks(train, packed_train);
         nearest_blocks_avx512(packed_query.data(), query.rows, packed_train.data(), train.rows,
                               nearest_train_of_query.data());
@@ -198,6 +247,15 @@ void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<Two
     }
 #endif
     pack_words(train, words, packed_train);
+#ifdef KUUPVO_NEON_HAMMING_KERNEL
+    if (kernel == HammingKernel::neon && query.cols == kNeonWords * 8 && nearest_query_of_train == nullptr) {
+        const int groups = (train.rows + kNeonRows - 1) / kNeonRows;
+        packed_train.resize(static_cast<std::size_t>(groups) * kNeonRows * kNeonWords, 0);
+        nearest_rows_neon(packed_query.data(), query.rows, packed_train.data(), train.rows,
+                          nearest_train_of_query.data());
+        return;
+    }
+#endif
     TwoNearest* of_train = nearest_query_of_train != nullptr ? nearest_query_of_train->data() : nullptr;
     if (words == 4) {
         nearest_rows_of<4>(packed_query.data(), query.rows, packed_train.data(), train.rows, words,

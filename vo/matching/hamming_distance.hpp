@@ -1,7 +1,8 @@
 #pragma once
 // Hamming distances between binary descriptors (ORB, BRISK, AKAZE's MLDB), with the CPU's population count.
 // OpenCV's cv::hal::normHamming is a function call per pair; the portable loop here counts packed 64-bit words with
-// the CPU's population count, and on x86-64 an AVX-512 kernel takes eight train rows at once. Brute-force matching
+// the CPU's population count, on x86-64 an AVX-512 kernel takes eight train rows at once and on aarch64 a NEON one
+// four. Brute-force matching
 // computes every pair of two frames' features (1500 x 1500 with ORB on KITTI), so the cost per pair is the
 // matcher's cost (figures: docs/decisions.md, "Hamming kernels").
 #include <climits>
@@ -28,10 +29,10 @@ struct TwoNearest {
 void hamming_nearest(const cv::Mat& query, const cv::Mat& train, std::vector<TwoNearest>& nearest_train_of_query,
                      std::vector<TwoNearest>* nearest_query_of_train);
 
-/// How hamming_nearest runs: on x86-64, 32-byte descriptors without the train side (ORB with the ratio test) go
-/// through AVX-512 (with VPOPCNTQ) where the CPU has it; everything else, and ARM, is portable C++ with the CPU's
-/// population count. Both give the same results.
-enum class HammingKernel { portable, avx512 };
+/// How hamming_nearest runs: 32-byte descriptors without the train side (ORB with the ratio test) go through
+/// AVX-512 (with VPOPCNTQ) on x86-64 where the CPU has it, and through NEON on aarch64 (every such CPU has it);
+/// everything else is portable C++ with the CPU's population count. All give the same results.
+enum class HammingKernel { portable, avx512, neon };
 
 /// The kernels this CPU can run, fastest first; hamming_nearest above takes the first.
 std::vector<HammingKernel> hamming_kernels_available();

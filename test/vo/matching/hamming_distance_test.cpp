@@ -100,11 +100,16 @@ TEST_CASE("hamming brute force: every kernel this CPU runs gives the portable lo
     const auto kernels = kuupvo::vo::hamming_kernels_available();
     REQUIRE(!kernels.empty());
     CHECK(kernels.back() == HammingKernel::portable);
+#if defined(__aarch64__)
+    // The rover's CPU: every aarch64 CPU has NEON, so that is the kernel hamming_nearest takes there.
+    CHECK(kernels.front() == HammingKernel::neon);
+#endif
     MESSAGE("hamming kernels on this CPU: ", kernels.size(), " (the vector ones that are missing go untested here)");
     // ORB's 32 bytes (the vector kernels' case) and one other length; train sets of every size around a block of
-    // eight rows, with exact ties (every third row a copy of the one before) and near ties (few varied bits).
+    // eight rows and of four (the NEON kernel's groups), with exact ties (every third row a copy of the one before)
+    // and near ties (few varied bits).
     for (const int bytes : {32, 61}) {
-        for (const int train_rows : {0, 1, 7, 8, 9, 16, 283}) {
+        for (const int train_rows : {0, 1, 3, 4, 5, 7, 8, 9, 16, 283}) {
             CAPTURE(bytes);
             CAPTURE(train_rows);
             const Features q = random_features(150, bytes, 10, 5);
