@@ -19,7 +19,7 @@ CXXSTD   := -std=c++20
 OPT      := -O2 -g
 WARN     := -Wall -Wextra -Wpedantic -Werror
 # No fused multiply-adds where the source has none: GCC contracts a*b+c by default where the CPU has FMA (aarch64's
-# baseline, not x86-64's), which would make the rover's trajectories differ from x86-64's (docs/decisions.md).
+# baseline, not x86-64's), so that the same code would round differently on the rover (docs/decisions.md).
 FP       := -ffp-contract=off
 ifneq ($(SANITIZE),)
 # -O1 -g1 (line tables only) is what sanitizer reports need; full -g under ASan and UBSan takes 2.5 times as long

@@ -8,7 +8,7 @@
 #   cross-arm64.sh run BUILD PROGRAM ARGS   an arm64 program under emulation
 #   cross-arm64.sh test BUILD [ARGS]        the arm64 test binary under emulation (doctest ARGS, default the cross
 #                                           subset below); then that no self-checked kernel fell back to OpenCV,
-#                                           and that arm64's trajectories are x86-64's (BUILD/bin's) to the bit
+#                                           and arm64's trajectories against x86-64's (BUILD/bin's)
 #
 # The sysroot is only unpacked (mmdebstrap --variant=extract): no maintainer script runs, so no arm64 program runs
 # while it is made. liblcm-dev and libopencv-dev are not Multi-Arch: same, so they cannot be installed beside the
@@ -88,21 +88,26 @@ cross_subset="hamming*,matching:*,exact linear resize*,undistort*,features:*,cam
 frame ring:*,replay:*,pipeline: kitti-mini-straight has a pose*,pipeline: fast in-place turns*"
 
 # x86-64's and arm64's kuupvod on the same frames, kitti-mini-straight (config/kitti.json) and a short rendered
-# drive (the default config), one thread each: the trajectories must be equal byte for byte.
+# drive (the default config), one thread each, the VO's own trajectory (no metric scale). Bit for bit they cannot be
+# the same: Eigen's NEON matrix kernels and Debian's arm64 OpenCV fuse multiply-adds, which -ffp-contract=off does not
+# reach. So the tolerance is each sequence's pipeline test's: arm64 poses as many frames (one fewer at most) and its
+# ATE RMSE (Sim(3)) is within the test's bound (KITTI 0.10 m, the drive 1 % of its path); the difference between the
+# two trajectories is printed.
 compare_trajectories() {
     local host_bin=$build/bin data=${KUUPVO_DATA:-../shared/data} work=$build/cross/compare name
-    [ -x "$host_bin/kuupvod" ] && [ -x "$host_bin/kuupvo-synth" ] ||
-        fail "the x86-64 build is missing ($host_bin/kuupvod, $host_bin/kuupvo-synth: make binaries)"
+    [ -x "$host_bin/kuupvod" ] && [ -x "$host_bin/kuupvo-synth" ] && [ -x "$host_bin/kuupvo-eval" ] ||
+        fail "the x86-64 build is missing ($host_bin/kuupvod, kuupvo-synth, kuupvo-eval: make binaries)"
     rm -rf "$work"
     mkdir -p "$work"
     "$host_bin/kuupvo-synth" --trajectory square --set trajectory.side_m=0.4 --set trajectory.turn_rate_deg_s=60 \
         --frames 60 --width 640 --height 360 --out "$work/drive" > "$work/synth.log" 2>&1 ||
         fail "kuupvo-synth failed: $(tail -n 3 "$work/synth.log")"
     for name in kitti drive; do
-        local sequence config
+        local sequence config reference
         if [ $name = kitti ]; then
             sequence=$data/kitti-mini-straight
             config=config/kitti.json
+            reference=$sequence/groundtruth.tum
             if [ ! -d "$sequence" ]; then
                 echo "cross-arm64: SKIPPED the KITTI comparison: $sequence is absent"
                 continue
@@ -110,30 +115,55 @@ compare_trajectories() {
         else
             sequence=$work/drive
             config=""
+            reference=$sequence/groundtruth.txt
         fi
         /usr/bin/python3 - "$config" "$work/$name.json" "/kuupvo-cross-$$" <<'PY'
 import json, sys
 source, target, ring = sys.argv[1:4]
 config = json.load(open(source)) if source else {}
+config.setdefault("vo", {}).setdefault("scale", {})["enabled"] = False
 config.setdefault("loop", {})["threads"] = 1
 config["lcm"] = {"enabled": False}
 config["frame_ring"] = {"name": ring}
 json.dump(config, open(target, "w"), indent=2)
 PY
-        "$host_bin/kuupvod" --config "$work/$name.json" --replay "$sequence" --no-progress \
-            --trajectory "$work/$name-x86_64.tum" > "$work/$name-x86_64.log" 2>&1 ||
-            fail "x86-64 kuupvod failed on $sequence: $(tail -n 3 "$work/$name-x86_64.log")"
-        "$qemu" -L "$sysroot" "$cross_build/bin/kuupvod" --config "$work/$name.json" --replay "$sequence" \
-            --no-progress --trajectory "$work/$name-arm64.tum" > "$work/$name-arm64.log" 2>&1 ||
-            fail "arm64 kuupvod failed on $sequence: $(tail -n 3 "$work/$name-arm64.log")"
-        [ "$(wc -l < "$work/$name-arm64.tum")" -gt 10 ] || fail "arm64 kuupvod wrote almost no poses on $sequence"
-        cmp "$work/$name-x86_64.tum" "$work/$name-arm64.tum" ||
-            fail "the arm64 trajectory of $sequence differs from x86-64's ($work/$name-*.tum)"
-        echo "cross-arm64: $sequence: arm64's trajectory ($(wc -l < "$work/$name-arm64.tum") poses) is x86-64's" \
-            "to the bit"
+        local arch
+        for arch in x86_64 arm64; do
+            local runner="" bin=$host_bin
+            if [ $arch = arm64 ]; then
+                runner="$qemu -L $sysroot"
+                bin=$cross_build/bin
+            fi
+            # shellcheck disable=SC2086
+            $runner "$bin/kuupvod" --config "$work/$name.json" --replay "$sequence" --no-progress \
+                --trajectory "$work/$name-$arch.tum" > "$work/$name-$arch.log" 2>&1 ||
+                fail "$arch kuupvod failed on $sequence: $(tail -n 3 "$work/$name-$arch.log")"
+            "$host_bin/kuupvo-eval" --ref "$reference" --est "$work/$name-$arch.tum" --align sim3 \
+                --json "$work/$name-$arch-eval.json" > /dev/null 2>&1 ||
+                fail "kuupvo-eval failed on $work/$name-$arch.tum"
+        done
+        if cmp -s "$work/$name-x86_64.tum" "$work/$name-arm64.tum"; then
+            echo "cross-arm64: $sequence: arm64's trajectory is x86-64's to the bit"
+            continue
+        fi
+        "$host_bin/kuupvo-eval" --ref "$work/$name-x86_64.tum" --est "$work/$name-arm64.tum" \
+            --json "$work/$name-difference.json" > /dev/null 2>&1 || fail "kuupvo-eval failed on the two trajectories"
+        /usr/bin/python3 - "$name" "$sequence" "$work" <<'PY' ||
+            fail "the arm64 trajectory of $sequence is out of bounds"
+import json, sys
+name, sequence, work = sys.argv[1:4]
+x86, arm = (json.load(open("%s/%s-%s-eval.json" % (work, name, a))) for a in ("x86_64", "arm64"))
+difference = json.load(open("%s/%s-difference.json" % (work, name)))["ape"]["translation_m"]
+bound = 0.10 if name == "kitti" else 0.01 * arm["reference_path_length_m"]
+ate = lambda e: e["ape"]["translation_m"]["rmse"]
+print("cross-arm64: %s: arm64 differs from x86-64 by up to %.4f m (RMSE %.4f m); posed %d against %d frames, "
+      "ATE RMSE (Sim(3)) %.4f against %.4f m, bound %.4f m"
+      % (sequence, difference["max"], difference["rmse"], arm["poses"]["estimate"], x86["poses"]["estimate"],
+         ate(arm), ate(x86), bound))
+sys.exit(0 if arm["poses"]["estimate"] >= x86["poses"]["estimate"] - 1 and ate(arm) <= bound else 1)
+PY
     done
 }
-qemu=qemu-aarch64-static
 
 case "$command" in
 sysroot)
