@@ -47,7 +47,7 @@ make_sysroot() {
     find "$root" -path "$root/dev" -prune -o -type l -lname '/*' -print | while read -r link; do
         ln -sfnr "$root$(readlink "$link")" "$link"
     done
-    # BLAS and LAPACK are chosen by update-alternatives, which never ran: OpenBLAS, as on this machine and JetPack.
+    # BLAS and LAPACK are chosen by update-alternatives, which never ran: OpenBLAS, as kuupvo's packages bring it.
     for name in libblas.so.3 liblapack.so.3 libopenblas.so.0; do
         [ -e "$root/usr/lib/aarch64-linux-gnu/openblas-pthread/$name" ] || fail "the sysroot has no OpenBLAS $name"
         ln -sfn "openblas-pthread/$name" "$root/usr/lib/aarch64-linux-gnu/$name"
@@ -80,7 +80,7 @@ sysroot_path() {
 }
 
 cross_build=$build/arm64
-# The tests run under emulation by default (about ten times slower than natively): the kernels with their own
+# The tests run under emulation by default (many times slower than natively): the kernels with their own
 # vector paths (Hamming, the exact resize, the undistortion shift, ORB's corners and the grid bucketing, all checked
 # against OpenCV to the bit), the camera models, the config, the frame ring, the replay readers, and one KITTI and
 # one short rendered pipeline run with their accuracy bounds.
@@ -148,8 +148,7 @@ PY
         fi
         "$host_bin/kuupvo-eval" --ref "$work/$name-x86_64.tum" --est "$work/$name-arm64.tum" \
             --json "$work/$name-difference.json" > /dev/null 2>&1 || fail "kuupvo-eval failed on the two trajectories"
-        /usr/bin/python3 - "$name" "$sequence" "$work" <<'PY' ||
-            fail "the arm64 trajectory of $sequence is out of bounds"
+        if ! /usr/bin/python3 - "$name" "$sequence" "$work" <<'PY'
 import json, sys
 name, sequence, work = sys.argv[1:4]
 x86, arm = (json.load(open("%s/%s-%s-eval.json" % (work, name, a))) for a in ("x86_64", "arm64"))
@@ -162,6 +161,9 @@ print("cross-arm64: %s: arm64 differs from x86-64 by up to %.4f m (RMSE %.4f m);
          ate(arm), ate(x86), bound))
 sys.exit(0 if arm["poses"]["estimate"] >= x86["poses"]["estimate"] - 1 and ate(arm) <= bound else 1)
 PY
+        then
+            fail "the arm64 trajectory of $sequence is out of bounds"
+        fi
     done
 }
 
@@ -202,10 +204,14 @@ test)
     export KUUPVO_PROGRAM_RUNNER="$(command -v "$qemu") -L $sysroot"
     [ $# -gt 0 ] || set -- "-tc=$cross_subset"
     mkdir -p "$build/cross"
+    # run-tests.sh starts the test binary itself: through the emulator.
+    tests=$build/cross/kuupvo-tests-arm64
+    printf '#!/bin/sh\nexec %s "%s" "$@"\n' "$KUUPVO_PROGRAM_RUNNER" "$PWD/$cross_build/bin/kuupvo-tests" > "$tests"
+    chmod +x "$tests"
     log=$build/cross/test.log
     status=0
-    KUUPVO_SOURCE_DIR=$PWD KUUPVO_BUILD=$cross_build \
-        tools/build/run-tests.sh "$cross_build/bin/kuupvo-tests" "$@" 2>&1 | tee "$log" || status=$?
+    KUUPVO_SOURCE_DIR=$PWD KUUPVO_BUILD=$cross_build tools/build/run-tests.sh "$tests" "$@" 2>&1 | tee "$log" ||
+        status=$?
     # A kernel that checked itself against OpenCV and fell back would still pass every test, only slower: on the
     # rover's architecture each must run its own path.
     if grep 'falls back to OpenCV' "$log"; then
