@@ -192,13 +192,15 @@ deps:
 # The rover's arm64 (tools/build/cross-arm64.sh): every program and the test binary cross-compiled into
 # $(BUILD)/arm64 against an arm64 Debian sysroot cached under $(BUILD)/cross/, and the tests run under user-mode
 # emulation (CROSS_TEST_ARGS: doctest arguments; by default the subset that fits CI). `binaries` is what the cross
-# build makes: all of `all` but the jar and the Python modules, which are not the architecture's.
+# build makes: all of `all` but the jar and the Python modules, which are not the architecture's; cross-test also
+# needs x86-64's, to compare the trajectories with.
 .PHONY: binaries cross-arm64 cross-test
 binaries: $(LCM_HEADERS) $(BINS) $(TEST_BIN)
 cross-arm64:
 	@tools/build/install-deps.sh --cross
 	+tools/build/cross-arm64.sh build $(BUILD) binaries
 cross-test: cross-arm64
+	+$(MAKE) --no-print-directory binaries
 	tools/build/cross-arm64.sh test $(BUILD) $(CROSS_TEST_ARGS)
 
 install: all
@@ -221,6 +223,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | cross-arm64 | cross-test [CROSS_TEST_ARGS=] | clean   (V=1: show commands)"
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
