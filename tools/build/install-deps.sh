@@ -4,6 +4,8 @@
 # `make system-test` needs instead (qemu, mmdebstrap, mke2fs, the headers of the mirror's current kernel, against
 # which the VM image's v4l2loopback is built), which the other targets never ask for.
 # With --browser-test it installs Chromium, which only the dashboard's browser test uses.
+# With --cross, what `make cross-arm64` and `make cross-test` need: the arm64 cross toolchain, the user-mode
+# emulator, mmdebstrap.
 # Works as root, uses sudo otherwise.
 set -eu
 if [ "${1:-}" = "--package" ]; then
@@ -18,6 +20,8 @@ elif [ "${1:-}" = "--system-test" ]; then
 elif [ "${1:-}" = "--browser-test" ]; then
     # Debian's Chromium, for the dashboard's test in a real browser (test/tools/dashboard/); it is skipped without.
     PACKAGES="chromium"
+elif [ "${1:-}" = "--cross" ]; then
+    PACKAGES="crossbuild-essential-arm64 qemu-user-static mmdebstrap"
     shift
     set -- --if-missing
 else
