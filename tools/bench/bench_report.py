@@ -192,6 +192,20 @@ def plot(rows, path):
     fig.savefig(path, dpi=110)
 
 
+def carried_sections(path, written):
+    """The sections of an existing results.md that make bench does not measure itself (measured by other commands,
+    each naming its own), so that a new bench keeps them: every "## " section whose title this report lacks."""
+    if not os.path.exists(path):
+        return []
+    kept, keep = [], False
+    for line in open(path).read().split("\n"):
+        if line.startswith("## "):
+            keep = line[3:] not in written
+        if keep:
+            kept.append(line)
+    return kept
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", required=True, help="runs.jsonl of run-bench.sh")
@@ -242,7 +256,9 @@ def main():
             "sequence on a laptop and a Jetson Orin Nano, kuupvo runs kitti-mini-straight here.", "",
             thesis_table(rows), ""]
     out += ["![speed against accuracy](speed_accuracy.png)", ""]
-    open(os.path.join(args.results, "results.md"), "w").write("\n".join(out))
+    results = os.path.join(args.results, "results.md")
+    out += carried_sections(results, {line[3:] for line in out if line.startswith("## ")})
+    open(results, "w").write("\n".join(out))
     plot(rows, os.path.join(args.results, "speed_accuracy.png"))
 
 
