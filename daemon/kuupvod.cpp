@@ -50,17 +50,6 @@ Result<std::unique_ptr<capture::FrameSource>> open_camera(const KuupvodConfig& c
     return capture::open_live_source(capture);
 }
 
-/// Another live writer of the same ring (a second kuupvod) would interleave its frames with ours.
-Status check_ring_unclaimed(const std::string& name, Timestamp now) {
-    auto reader = ipc::FrameRingReader::open(name);
-    if (reader && (*reader)->writer_alive(now.ns, kRingWriterTimeoutNs)) {
-        return make_error("frame_ring.name: " + name +
-                          " is being written by another running process (another "
-                          "kuupvod?): stop it, or give this one a frame_ring.name of its own");
-    }
-    return {};
-}
-
 /// A slot holds one image of the calibration's size: grey (a camera is always converted to grey), or BGR when a
 /// replay keeps colour.
 std::uint64_t slot_payload_bytes(const CameraCalibration& calibration, const KuupvodConfig& config, Pace pace) {
@@ -159,10 +148,11 @@ Status Kuupvod::open_outputs() {
     }
 
     // LCM first: a daemon that cannot publish fails before it touches the ring.
-    if (auto unclaimed = check_ring_unclaimed(config_.frame_ring.name, clock_.now()); !unclaimed) return unclaimed;
     const ipc::FrameRingOptions ring_options{config_.frame_ring.name,
                                              static_cast<std::uint32_t>(config_.frame_ring.slots),
-                                             slot_payload_bytes(calibration_, config_, command_line_.pace)};
+                                             slot_payload_bytes(calibration_, config_, command_line_.pace),
+                                             ipc::parse_ring_mode(config_.frame_ring.mode).value(),
+                                             config_.frame_ring.group, kRingWriterTimeoutNs};
     auto writer = ipc::FrameRingWriter::create(ring_options, clock_.now().ns);
     if (!writer) return writer.error();
     ring_writer_ = std::move(*writer);

@@ -41,6 +41,8 @@ void describe(V& v, LogConfig& c) {
 struct FrameRingConfig {
     std::string name = "/kuupvo-frames";
     int slots = 8;
+    std::string mode = "0640";
+    std::string group = "kuupvo";
 };
 
 template <class V>
@@ -49,8 +51,21 @@ void describe(V& v, FrameRingConfig& c) {
             config::Doc("POSIX shared-memory name, one leading slash and no other: the ring is "
                         "`/dev/shm/kuupvo-frames`. Give each concurrent kuupvod its own"));
     v.field("slots", c.slots, config::Range<int>{2, 64}, config::Doc("frames the ring holds"));
+    v.field("mode", c.mode,
+            config::Doc("permission bits of the ring, octal: the owner reads and writes, group and others may at most "
+                        "read (within `0644`). Who may read it may watch the camera"));
+    v.field("group", c.group,
+            config::Doc("group of the ring, whose members may read the frames when `mode` lets the group read; "
+                        "`\"\"`, or a group that does not exist, keeps kuupvod's own group. kuupvod's user must be a "
+                        "member"));
     const std::string problem = ipc::ring_name_problem(c.name);
     v.check(problem.empty(), "name", problem);
+    const auto mode = ipc::parse_ring_mode(c.mode);
+    v.check(mode.has_value(), "mode", "must be three or four octal digits, as 0640");
+    if (mode) {
+        const std::string mode_problem = ipc::ring_mode_problem(*mode);
+        v.check(mode_problem.empty(), "mode", mode_problem);
+    }
 }
 
 /// Each block's paragraph, and each key's meaning, unit and range, are in the describe() functions.
@@ -90,10 +105,14 @@ void describe(V& v, KuupvodConfig& c) {
               config::Doc("The shared-memory ring (`ipc/frame_ring`) into which the capture thread writes every frame; "
                           "the VO loop reads the newest frame from it, and other processes (a recorder, a preview) may "
                           "map it read-only. Each slot holds one image of the camera's size (grey, or BGR when "
-                          "`replay.colour_to_grey` is false). A ring of the same geometry left by an earlier run is "
-                          "taken over (its readers follow the new generation); kuupvod refuses to start when another "
-                          "live process still writes the ring. The ring is left in place at exit, so that readers stay "
-                          "attached across restarts."));
+                          "`replay.colour_to_grey` is false). kuupvod creates the ring exclusively with `mode` and "
+                          "`group`. A ring of its own user of the same geometry, mode and group left by an earlier run "
+                          "is taken over (its readers follow the new generation), and one of its own of another kind "
+                          "is replaced. Any other object under the name (another user's, or one that is not a kuupvo "
+                          "ring) stops kuupvod with an error naming its owner and mode, and is left in place. kuupvod "
+                          "also refuses to start while another live process writes the ring (its pid runs with the "
+                          "start time the ring records, and its heartbeat is recent). The ring is left in place at "
+                          "exit, so that readers stay attached across restarts."));
     v.section("loop", c.loop,
               config::Doc("The VO loop's budget per frame and its load shedding (DESIGN.md: the budgeted loop). The "
                           "loop always takes the newest frame; the frames it had no time for are dropped and counted "

@@ -22,7 +22,14 @@ void VoLoop::update_capture(const CaptureState& capture) {
 
 bool VoLoop::process_newest() {
     std::uint64_t skipped = 0;
-    if (ring_.read_newest(frame_, &skipped) != ipc::FrameRingReader::Read::frame) return false;
+    const ipc::FrameRingReader::Read read = ring_.read_newest(frame_, &skipped);
+    if (read == ipc::FrameRingReader::Read::torn) {
+        torn_warnings_.warn(clock_.now().seconds(), kLog,
+                            log::str("frame ring: a frame changed while it was copied, or its header did not add up: "
+                                     "skipped (",
+                                     ring_.torn_reads(), " so far)"));
+    }
+    if (read != ipc::FrameRingReader::Read::frame) return false;
     const std::uint64_t ring_index = frames_consumed_ + skipped;
     frames_consumed_ = ring_index + 1;
     process(ring_index);

@@ -82,6 +82,7 @@ private:
     std::optional<std::uint64_t> reset_for_reconnect_at_;  ///< the reconnection the pipeline was last reset for
     int applied_load_level_ = 0;
     log::Throttle refine_warnings_{5.0};
+    log::Throttle torn_warnings_{5.0};
 };
 
 }  // namespace kuupvo::daemon

@@ -9,7 +9,10 @@
 // Times are CLOCK_MONOTONIC nanoseconds passed in by the caller (DESIGN.md: time is a parameter).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include <sys/types.h>
 
 #include "common/frame.hpp"
 #include "common/result.hpp"
@@ -23,6 +26,12 @@ struct FrameRingOptions {
     std::string name = "/kuupvo-frames";  ///< POSIX shm name: /dev/shm/kuupvo-frames
     std::uint32_t slot_count = 8;
     std::uint64_t slot_payload_bytes = 1280 * 720;  ///< largest image a slot holds (rows * step)
+    unsigned mode = 0640;                           ///< permission bits of the segment (ring_mode_problem)
+    /// Group of the segment, whose members may read the frames; "" or a group that does not exist: the writer's
+    /// own (effective) group.
+    std::string group = "kuupvo";
+    /// A writer record whose heartbeat is older than this is stale, whoever its pid is.
+    std::int64_t writer_timeout_ns = 1'000'000'000;
 };
 
 /// An mmap of a shm object, unmapped (and its fd closed) on destruction.
@@ -53,10 +62,20 @@ private:
 /// empty when it can.
 std::string ring_name_problem(const std::string& name);
 
+/// Why `mode` cannot be a ring's mode (the owner reads and writes; group and others may only read, as nobody but
+/// the writer may change or truncate a ring under its readers); empty when it can.
+std::string ring_mode_problem(unsigned mode);
+/// "0640" (three or four octal digits) as permission bits; nullopt for anything else.
+std::optional<unsigned> parse_ring_mode(const std::string& text);
+
 class FrameRingWriter {
 public:
-    /// Creates the ring, or takes over an existing one of the same geometry (readers stay attached and see the
-    /// generation change); one of another geometry is replaced.
+    /// Creates the ring exclusively (O_EXCL) with the options' mode and group. An existing segment is taken over
+    /// only when it is this user's, carries the ring's magic and has the same version, geometry, mode and group
+    /// (readers stay attached and see the generation change); this user's ring that differs is replaced (readers see
+    /// replaced()). Anything else under the name (another user's object, or one without the magic) is an error
+    /// naming its owner and mode, and is left in place. So is a ring whose writer is still alive: its pid runs with
+    /// the recorded start time and its heartbeat is within writer_timeout_ns.
     static Result<std::unique_ptr<FrameRingWriter>> create(const FrameRingOptions& options, std::int64_t now_ns);
 
     /// Copies the frame into the next slot, stamped `now_ns` as its written time. Fails (and writes nothing) when the
@@ -74,36 +93,47 @@ public:
 
 private:
     FrameRingWriter(FrameRingOptions options, SharedMapping mapping);
+    /// The existing segment taken over, or null when the name is free again (it was this user's outdated ring).
+    static Result<std::unique_ptr<FrameRingWriter>> take_over(const FrameRingOptions& options, gid_t gid,
+                                                              std::int64_t now_ns);
+    static Result<std::unique_ptr<FrameRingWriter>> create_new(const FrameRingOptions& options, gid_t gid, int fd,
+                                                               std::int64_t now_ns);
     FrameRingHeader& header() const;
     FrameRingSlotHeader& slot(std::uint64_t index) const;
 
     FrameRingOptions options_;
     SharedMapping mapping_;
+    std::uint64_t frames_written_ = 0;  ///< kept here: the segment's copy is for readers, never read back
 };
 
 class FrameRingReader {
 public:
-    /// Maps an existing ring read-only; fails when none exists or its header is not a kuupvo ring of this version.
+    /// Maps an existing ring read-only; fails when none exists, its header is not a kuupvo ring of this version with a
+    /// geometry that fits the segment, or others than its owner may write it (they could change it under a reader).
     static Result<std::unique_ptr<FrameRingReader>> open(const std::string& name);
 
     enum class Read {
         frame,   ///< a new frame was copied out
         no_new,  ///< nothing newer than the last frame read
-        torn,    ///< the writer overwrote the slot while it was copied; the frame was not returned
+        torn,    ///< the writer overwrote the slot while it was copied, or the header did not add up (not the writer's
+                 ///< doing); the frame was not returned
     };
 
     /// Copies the newest frame if it is newer than the last one returned. `skipped` counts the frames of this
     /// generation that were written but never returned (the reader was too slow for them).
     Read read_newest(Frame& out, std::uint64_t* skipped = nullptr);
 
-    /// Whether the writer looks alive: its process exists and its heartbeat is at most `timeout_ns` old.
+    /// Whether the writer looks alive: its pid runs with the start time it recorded and its heartbeat is at most
+    /// `timeout_ns` from now.
     bool writer_alive(std::int64_t now_ns, std::int64_t timeout_ns) const;
+    /// Reads that returned torn: frames overwritten while copied, and headers that did not add up.
+    std::uint64_t torn_reads() const { return torn_reads_; }
     /// True when a new writer replaced the segment (a new shm object under the same name) and the reader should be
     /// opened again; a restart that reuses the segment only changes generation() and is followed automatically.
     bool replaced() const;
 
     std::uint64_t generation() const;
-    std::uint32_t slot_count() const;
+    std::uint32_t slot_count() const { return slot_count_; }
 
 private:
     FrameRingReader(std::string name, SharedMapping mapping);
@@ -112,6 +142,11 @@ private:
 
     std::string name_;
     SharedMapping mapping_;
+    // The geometry as the ring was opened, checked once against the segment's size; never read from it again.
+    std::uint32_t slot_count_ = 0;
+    std::uint64_t slot_payload_bytes_ = 0;
+    std::uint64_t slot_stride_bytes_ = 0;
+    std::uint64_t torn_reads_ = 0;
     std::uint64_t seen_generation_ = 0;
     std::uint64_t next_index_ = 0;  ///< first ring index not yet returned in seen_generation_
     cv::Mat scratch_;               ///< copy target; swapped into the caller's frame once the copy is known whole

@@ -144,7 +144,7 @@ TEST_CASE(
             messages.insert(messages.end(), more.begin(), more.end());
         }
         CHECK(code == std::optional<int>(1));
-        CHECK(read_text(dir.file("second.stderr")).find("frame_ring.name: " + ring.name + " is being written by") !=
+        CHECK(read_text(dir.file("second.stderr")).find("frame ring " + ring.name + " is being written by") !=
               std::string::npos);
     }
 
