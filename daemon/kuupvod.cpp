@@ -152,7 +152,8 @@ Status Kuupvod::open_outputs() {
                                              static_cast<std::uint32_t>(config_.frame_ring.slots),
                                              slot_payload_bytes(calibration_, config_, command_line_.pace),
                                              ipc::parse_ring_mode(config_.frame_ring.mode).value(),
-                                             config_.frame_ring.group, kRingWriterTimeoutNs};
+                                             config_.frame_ring.group,
+                                             kRingWriterTimeoutNs};
     auto writer = ipc::FrameRingWriter::create(ring_options, clock_.now().ns);
     if (!writer) return writer.error();
     ring_writer_ = std::move(*writer);

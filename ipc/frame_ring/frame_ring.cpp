@@ -99,8 +99,7 @@ bool within(std::int64_t a, std::int64_t b, std::int64_t tolerance) {
 
 /// A writer record is alive while its heartbeat is recent and its pid is the process that wrote it: same start
 /// time. A record without a start time counts only where the pid's start cannot be read at all.
-bool writer_record_alive(const FrameRingHeader& h, bool has_start_ticks, std::int64_t now_ns,
-                         std::int64_t timeout_ns) {
+bool writer_record_alive(const FrameRingHeader& h, bool has_start_ticks, std::int64_t now_ns, std::int64_t timeout_ns) {
     const std::int64_t pid = h.writer_pid.load(std::memory_order_acquire);
     if (pid <= 0 || pid > std::numeric_limits<pid_t>::max()) return false;
     if (!within(now_ns, h.heartbeat_ns.load(std::memory_order_acquire), timeout_ns)) return false;
@@ -198,6 +197,10 @@ void SharedMapping::reset() {
 FrameRingWriter::FrameRingWriter(FrameRingOptions options, SharedMapping mapping)
     : options_(std::move(options)), mapping_(std::move(mapping)) {}
 
+FrameRingWriter::~FrameRingWriter() {
+    if (mapping_.address()) header().writer_pid.store(0, std::memory_order_release);
+}
+
 FrameRingHeader& FrameRingWriter::header() const { return *static_cast<FrameRingHeader*>(mapping_.address()); }
 
 FrameRingSlotHeader& FrameRingWriter::slot(std::uint64_t index) const {
@@ -223,7 +226,8 @@ Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::create(const FrameRing
         auto existing = take_over(options, gid, now_ns);
         if (!existing || *existing) return existing;
     }
-    return make_error("frame ring " + options.name + ": the name came back after it was removed (another process "
+    return make_error("frame ring " + options.name +
+                      ": the name came back after it was removed (another process "
                       "keeps creating it)");
 }
 
@@ -263,8 +267,8 @@ Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::take_over(const FrameR
                           std::to_string(h.writer_pid.load()) +
                           ", another kuupvod?): stop it, or give this one a frame_ring.name of its own");
     }
-    const bool same_kind = geometry_matches(h, options, mapping->size()) && (st.st_mode & 07777U) == options.mode &&
-                           st.st_gid == gid;
+    const bool same_kind =
+        geometry_matches(h, options, mapping->size()) && (st.st_mode & 07777U) == options.mode && st.st_gid == gid;
     if (!same_kind) {
         // Only this user's own ring gets here, so the unlink removes nothing of anyone else's; its readers keep
         // their mapping and see replaced().
@@ -283,8 +287,8 @@ Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::take_over(const FrameR
     return writer;
 }
 
-Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::create_new(const FrameRingOptions& options, gid_t gid,
-                                                                     int fd, std::int64_t now_ns) {
+Result<std::unique_ptr<FrameRingWriter>> FrameRingWriter::create_new(const FrameRingOptions& options, gid_t gid, int fd,
+                                                                     std::int64_t now_ns) {
     const std::string& name = options.name;
     const std::uint64_t size = total_size(options.slot_count, options.slot_payload_bytes);
     // The group first, then the mode: the object was created 0600, and widens only once its group is right. The
@@ -412,14 +416,12 @@ Result<std::unique_ptr<FrameRingReader>> FrameRingReader::open(const std::string
     // Each bound divides rather than multiplies, so no header value can overflow its way past a check.
     const std::uint64_t slots_bytes = mapping->size() - sizeof(FrameRingHeader);
     const std::uint64_t stride = h.slot_stride_bytes;
-    const bool fits = h.slot_count > 0 && stride >= sizeof(FrameRingSlotHeader) &&
-                      stride % alignof(FrameRingSlotHeader) == 0 &&
-                      h.slot_payload_bytes <= stride - sizeof(FrameRingSlotHeader) &&
-                      h.slot_count <= slots_bytes / stride;
+    const bool fits =
+        h.slot_count > 0 && stride >= sizeof(FrameRingSlotHeader) && stride % alignof(FrameRingSlotHeader) == 0 &&
+        h.slot_payload_bytes <= stride - sizeof(FrameRingSlotHeader) && h.slot_count <= slots_bytes / stride;
     if (!fits) {
         return make_error("frame ring " + name + ": header does not match its size (" + std::to_string(h.slot_count) +
-                          " slots of " + std::to_string(stride) + " bytes in " + std::to_string(mapping->size()) +
-                          ")");
+                          " slots of " + std::to_string(stride) + " bytes in " + std::to_string(mapping->size()) + ")");
     }
     return std::unique_ptr<FrameRingReader>(new FrameRingReader(name, std::move(*mapping)));
 }

@@ -77,6 +77,10 @@ public:
     /// naming its owner and mode, and is left in place. So is a ring whose writer is still alive: its pid runs with
     /// the recorded start time and its heartbeat is within writer_timeout_ns.
     static Result<std::unique_ptr<FrameRingWriter>> create(const FrameRingOptions& options, std::int64_t now_ns);
+    /// Clears the writer record, so that the next writer need not wait for the heartbeat to age.
+    ~FrameRingWriter();
+    FrameRingWriter(const FrameRingWriter&) = delete;
+    FrameRingWriter& operator=(const FrameRingWriter&) = delete;
 
     /// Copies the frame into the next slot, stamped `now_ns` as its written time. Fails (and writes nothing) when the
     /// image does not fit a slot.

@@ -101,10 +101,12 @@ TEST_CASE("frame ring: a segment that is not a ring is refused") {
     auto reader = FrameRingReader::open(ring.name);
     REQUIRE_FALSE(reader.ok());
     CHECK(reader.message().find("bad magic") != std::string::npos);
-    // A writer replaces the garbage instead of trusting it.
+    // Nor does a writer trust it or remove it: without the ring's magic it is not known to be kuupvod's.
     auto writer = FrameRingWriter::create({ring.name, 4, 64 * 48}, 0);
-    REQUIRE(writer.ok());
-    CHECK(FrameRingReader::open(ring.name).ok());
+    REQUIRE_FALSE(writer.ok());
+    CHECK(writer.message().find("is not a kuupvo frame ring (no ring magic)") != std::string::npos);
+    CHECK(writer.message().find("mode 0600") != std::string::npos);
+    CHECK(ring.exists());
 }
 
 TEST_CASE("frame ring: many readers never see a torn frame from a fast writer") {
