@@ -80,7 +80,7 @@ $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
 KUUPVOD    := $(BUILD)/bin/kuupvod
 TEST_BIN   := $(BUILD)/bin/kuupvo-tests
-TEST_SRCS   = $(call sources_of,test)
+TEST_SRCS   = $(filter-out test/fuzz/%,$(call sources_of,test))
 BINS        = $(KUUPVOD) $(TOOL_BINS)
 
 $(KUUPVOD): $(BUILD)/obj/daemon/main.o $(LAYER_LIBS)
@@ -104,13 +104,18 @@ LCM_HEADERS := $(patsubst ipc/lcm/%.lcm,$(BUILD)/generated/kuupvo/%.hpp,$(LCM_KU
 LCM_JAR     := $(BUILD)/share/java/kuupvo-lcmtypes.jar
 LCM_PYTHON  := $(BUILD)/share/python/kuupvo/__init__.py
 
+# lcm-gen's C++ decoders check a string's length from the wire against the bytes left, but not against 0: a length of
+# 0 or below made std::string::assign throw (out of LCM's C callback: the process ends), and INT32_MIN overflowed
+# into a 2 GiB read (found by make fuzz). LCM_STRING_CHECK adds the missing bound to every decoder generated.
+LCM_STRING_CHECK := sed -i 's/if(\(__[A-Za-z0-9_]*_len__\) > maxlen - pos) return -1;/if(\1 <= 0 || \1 > maxlen - pos) return -1;/'
+
 $(BUILD)/generated/kuupvo/%.hpp: ipc/lcm/%.lcm $(BUILD)/config.mk
 	@echo "  LCM  $<"
-	$(Q)lcm-gen --cpp --cpp-hpath $(BUILD)/generated $<
+	$(Q)lcm-gen --cpp --cpp-hpath $(BUILD)/generated $< && $(LCM_STRING_CHECK) $@
 
 $(BUILD)/generated/bot_core/%.hpp: ipc/lcm/bot_core/%.lcm $(BUILD)/config.mk
 	@echo "  LCM  $<"
-	$(Q)lcm-gen --cpp --cpp-hpath $(BUILD)/generated $<
+	$(Q)lcm-gen --cpp --cpp-hpath $(BUILD)/generated $< && $(LCM_STRING_CHECK) $@
 
 .SECONDARY: $(LCM_HEADERS)
 
@@ -139,7 +144,7 @@ $(BUILD)/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
 	@$(if $(V),,echo "  CXX  $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test sanitize-test system-test demo accuracy bench config-reference deps install clean help
+.PHONY: all test sanitize-test system-test demo accuracy bench config-reference deps install clean help fuzz
 .DEFAULT_GOAL := all
 
 all: $(LCM_HEADERS) $(BINS) $(TEST_BIN) $(LCM_JAR) $(LCM_PYTHON)
@@ -183,6 +188,40 @@ system-test: all
 	$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(SYSTEM_TEST_INSTALL) PREFIX=/usr/local
 	test/system/run-system-test.sh $(BUILD) $(SYSTEM_TEST_INSTALL)
 
+# libFuzzer targets (test/fuzz/TARGET.cpp; seed inputs in test/fuzz/corpus/TARGET/), with ASan and UBSan. libFuzzer
+# needs clang: each target is compiled by it together with the few library sources it exercises (FUZZ_LIB_TARGET,
+# for coverage), and links the rest from the gcc-built archives. `make fuzz` runs each for FUZZ_SECONDS; a crash
+# fails it and leaves the input in $(BUILD)/fuzz/ (tools/build/run-fuzz.sh).
+FUZZ_CXX     ?= clang++-14
+FUZZ_SECONDS ?= 30
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_TARGETS := $(patsubst test/fuzz/%.cpp,%,$(wildcard test/fuzz/*.cpp))
+FUZZ_LIB_config           := daemon/kuupvod_config.cpp common/config/json_visitors.cpp
+FUZZ_LIB_replay_datasets  := common/config/json_visitors.cpp $(filter-out capture/replay/video_layout.cpp \
+                             capture/replay/image_folder_layout.cpp,$(wildcard capture/replay/*.cpp))
+FUZZ_LIB_trajectory_files := $(wildcard common/trajectory/*.cpp)
+FUZZ_LIB_lcm_messages     := ipc/lcm_subscriber/wheel_odometry_subscriber.cpp
+FUZZ_LIB_frame_ring       := ipc/frame_ring/frame_ring.cpp
+fuzz_obj_of = $(patsubst %.cpp,$(BUILD)/fuzz/obj/%.o,$(1))
+
+$(BUILD)/fuzz/obj/%.o: %.cpp $(BUILD)/config.mk | $(LCM_HEADERS)
+	@mkdir -p $(@D)
+	@echo "  FUZZ $<"
+	$(Q)$(FUZZ_CXX) $(CPPFLAGS) $(CXXSTD) -O1 -g1 $(WARN) $(DEP_CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c -o $@ $<
+
+define fuzz_rule
+$(BUILD)/fuzz/bin/$(1): $(call fuzz_obj_of,test/fuzz/$(1).cpp $(FUZZ_LIB_$(1))) $(LAYER_LIBS)
+	@mkdir -p $$(@D)
+	@echo "  LINK $$@"
+	$(Q)$(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -o $$@ $$(filter %.o,$$^) $(LAYER_LINK) $(LDLIBS)
+endef
+$(foreach t,$(FUZZ_TARGETS),$(eval $(call fuzz_rule,$(t))))
+
+fuzz:
+	@tools/build/install-deps.sh --fuzz
+	$(MAKE) --no-print-directory $(foreach t,$(FUZZ_TARGETS),$(BUILD)/fuzz/bin/$(t))
+	tools/build/run-fuzz.sh $(BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 deps:
 	@tools/build/install-deps.sh
 
@@ -206,6 +245,6 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
+	@echo "make [all] | test | sanitize-test | system-test | demo | accuracy [FRAMES= WIDTH= HEIGHT= SEEDS= PARTS=vo|scale|sensitivity] | bench [REPEAT=] | config-reference | fuzz [FUZZ_SECONDS=30] | deps | install PREFIX=/usr/local DESTDIR= | clean   (V=1: show commands)"
 
--include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(BUILD)/obj $(BUILD)/fuzz/obj -name '*.d' 2>/dev/null)

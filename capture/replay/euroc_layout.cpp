@@ -131,6 +131,9 @@ Result<SensorYaml> read_sensor_yaml(const std::string& file) {
         return parse_sensor_yaml(yaml, file);
     } catch (const cv::Exception& e) {
         return make_error(file + ": cannot parse: " + e.err);  // OpenCV's message names the line
+    } catch (const std::exception& e) {
+        // OpenCV 4.6's parser lets some malformed input through as a std::length_error.
+        return make_error(file + ": cannot parse: " + e.what());
     }
 }
 

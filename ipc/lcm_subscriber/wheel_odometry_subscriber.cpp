@@ -1,12 +1,17 @@
 #include "ipc/lcm_subscriber/wheel_odometry_subscriber.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace kuupvo::ipc {
 
 std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometry_t& message,
                                                      const std::optional<WheelOdometrySample>& previous) {
     if (message.quality == kuupvo::wheel_odometry_t::QUALITY_INVALID) return std::nullopt;
+    // A time before the epoch, or past what nanoseconds in 64 bits hold (the year 2262), is no reading: its
+    // conversion would overflow, and so would the difference of two such times.
+    if (message.utime < 0 || message.utime > std::numeric_limits<std::int64_t>::max() / 1000) return std::nullopt;
     const Timestamp time = Timestamp::from_ns(message.utime * 1000);
     if (message.distance_valid && std::isfinite(message.distance_m))
         return WheelOdometrySample{time, message.distance_m};

@@ -19,8 +19,9 @@ namespace kuupvo::ipc {
 
 /// One message as a reading: its distance when valid, else the previous reading's distance advanced by the
 /// speed over the time since (a controller that sends velocities only). nullopt for a message marked
-/// QUALITY_INVALID, one with neither field valid, or a velocity-only one without an earlier reading to start from
-/// (that one starts the distance at 0).
+/// QUALITY_INVALID, one with neither field valid, one whose utime is negative or beyond the year 2262, or a
+/// velocity-only one not newer than the reading before; a velocity-only one without an earlier reading starts the
+/// distance at 0.
 std::optional<WheelOdometrySample> wheel_sample_from(const kuupvo::wheel_odometry_t& message,
                                                      const std::optional<WheelOdometrySample>& previous);
 

@@ -97,8 +97,8 @@ bool plant_ring(const std::string& name, unsigned mode, const std::function<void
     const int fd = shm_open(name.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
     if (fd < 0) return false;
     const std::uint64_t stride = (sizeof(FrameRingSlotHeader) + kPayload + 63) / 64 * 64;
-    const bool sized = ftruncate(fd, static_cast<off_t>(sizeof(FrameRingHeader) + 4 * stride)) == 0 &&
-                       fchmod(fd, mode) == 0;
+    const bool sized =
+        ftruncate(fd, static_cast<off_t>(sizeof(FrameRingHeader) + 4 * stride)) == 0 && fchmod(fd, mode) == 0;
     close(fd);
     return sized && change_segment(name, [&](FrameRingHeader& h, char*) {
                h.magic = kuupvo::ipc::kFrameRingMagic;
@@ -198,7 +198,7 @@ TEST_CASE("frame ring: frames_written set to 2^64-1 stalls neither the writer no
     }));
     CHECK((*reader)->read_newest(out) == FrameRingReader::Read::frame);  // the planted one: it fits the geometry
     REQUIRE((*writer)->write(grey_frame(1), 0).ok());
-    CHECK((*writer)->frames_written() == 2);  // the writer counts for itself
+    CHECK((*writer)->frames_written() == 2);                            // the writer counts for itself
     CHECK((*reader)->read_newest(out) == FrameRingReader::Read::torn);  // the count went back: followed from here
     REQUIRE((*writer)->write(grey_frame(2), 0).ok());
     REQUIRE((*reader)->read_newest(out) == FrameRingReader::Read::frame);
@@ -322,12 +322,13 @@ TEST_CASE("frame ring (as root: nobody plants objects): another user's object un
     // before, kuupvod either adopted it or refused to start as if another kuupvod wrote it.
     const std::uint64_t init_start = start_ticks_of(1);
     REQUIRE(as_nobody([&] {
-                return plant_ring(ring.name, 0666, [&](FrameRingHeader& h) {
-                    h.writer_pid.store(1);
-                    h.writer_start_ticks.store(init_start);
-                    h.heartbeat_ns.store(monotonic_ns() + 3'600'000'000'000);
-                    h.generation.store(1);
-                })
+                return plant_ring(ring.name, 0666,
+                                  [&](FrameRingHeader& h) {
+                                      h.writer_pid.store(1);
+                                      h.writer_start_ticks.store(init_start);
+                                      h.heartbeat_ns.store(monotonic_ns() + 3'600'000'000'000);
+                                      h.generation.store(1);
+                                  })
                            ? 0
                            : 1;
             }) == 0);

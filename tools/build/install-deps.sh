@@ -2,11 +2,17 @@
 # Installs the Debian packages kuupvo builds and tests with. With --if-missing it only acts when one is absent,
 # so `make test` can call it every time a fresh build tree is configured. With --system-test it installs what
 # `make system-test` needs instead (qemu, mmdebstrap, mke2fs, the headers of the mirror's current kernel, against
-# which the VM image's v4l2loopback is built), which the other targets never ask for.
+# which the VM image's v4l2loopback is built), which the other targets never ask for; with --fuzz what `make fuzz`
+# needs (clang and its libFuzzer).
 # Works as root, uses sudo otherwise.
 set -eu
 if [ "${1:-}" = "--system-test" ]; then
     PACKAGES="qemu-system-x86 mmdebstrap e2fsprogs linux-headers-amd64"
+    shift
+    set -- --if-missing
+elif [ "${1:-}" = "--fuzz" ]; then
+    # make fuzz: libFuzzer comes with clang's runtime libraries.
+    PACKAGES="clang-14 libclang-rt-14-dev"
     shift
     set -- --if-missing
 else
