@@ -96,6 +96,7 @@ private:
     FrameInputs inputs_;               ///< of the frame being processed; reused
     std::size_t recorded_cursor_ = 0;  ///< first of options_.recorded_inputs not matched yet
     log::Throttle refine_warnings_{5.0};
+    log::Throttle torn_warnings_{5.0};
 };
 
 }  // namespace kuupvo::daemon

@@ -2,7 +2,8 @@
 # Installs the Debian packages kuupvo builds and tests with. With --if-missing it only acts when one is absent,
 # so `make test` can call it every time a fresh build tree is configured. With --system-test it installs what
 # `make system-test` needs instead (qemu, mmdebstrap, mke2fs, the headers of the mirror's current kernel, against
-# which the VM image's v4l2loopback is built), which the other targets never ask for.
+# which the VM image's v4l2loopback is built), which the other targets never ask for; with --fuzz what `make fuzz`
+# needs (clang and its libFuzzer).
 # With --browser-test it installs Chromium, which only the dashboard's browser test uses.
 # With --cross, what `make cross-arm64` and `make cross-test` need: the arm64 cross toolchain, the user-mode
 # emulator, mmdebstrap.
@@ -22,6 +23,9 @@ elif [ "${1:-}" = "--browser-test" ]; then
     PACKAGES="chromium"
 elif [ "${1:-}" = "--cross" ]; then
     PACKAGES="crossbuild-essential-arm64 qemu-user-static mmdebstrap"
+elif [ "${1:-}" = "--fuzz" ]; then
+    # make fuzz: libFuzzer comes with clang's runtime libraries.
+    PACKAGES="clang-14 libclang-rt-14-dev"
     shift
     set -- --if-missing
 else
