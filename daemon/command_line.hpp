@@ -29,7 +29,7 @@ struct CommandLine {
     /// --as-recorded: replay a kuupvo-record recording exactly as the live daemon ran it (its frames, inputs and
     /// vo/camera config), at fast pace.
     bool as_recorded = false;
-    std::string annotated_video;    ///< where every processed frame goes annotated (a video or a PNG folder)
+    std::string annotated_video;  ///< where every processed frame goes annotated (a video or a PNG folder)
 };
 
 /// Parses argv; an error names the bad argument and what was expected.

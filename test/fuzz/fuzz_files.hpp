@@ -20,7 +20,7 @@ inline const std::filesystem::path& scratch_folder() {
         Folder() {
             std::error_code error;
             const auto base = std::filesystem::is_directory("/dev/shm", error) ? std::filesystem::path("/dev/shm")
-                                                                                : std::filesystem::temp_directory_path();
+                                                                               : std::filesystem::temp_directory_path();
             path = base / ("kuupvo-fuzz-" + std::to_string(getpid()));
             std::filesystem::create_directories(path);
         }

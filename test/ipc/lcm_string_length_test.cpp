@@ -29,7 +29,8 @@ TEST_CASE("LCM decoding: a string length of 0, -1 or INT32_MIN is a message that
         CAPTURE(length);
         std::vector<std::uint8_t> bad = bytes;
         const auto value = static_cast<std::uint32_t>(length);
-        for (int b = 0; b < 4; ++b) bad[length_at + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(value >> (24 - 8 * b));
+        for (int b = 0; b < 4; ++b)
+            bad[length_at + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(value >> (24 - 8 * b));
         kuupvo::status_t decoded{};
         CHECK(decoded.decode(bad.data(), 0, static_cast<int>(bad.size())) < 0);
     }

@@ -17,8 +17,8 @@ TEST_CASE("wheel odometry message: a utime that nanoseconds cannot hold is no re
     const auto latest = wheel_sample_from(message, std::nullopt);
     REQUIRE(latest);
     CHECK(latest->time.ns == kLargest * 1000);
-    for (const std::int64_t utime : {kLargest + 1, std::int64_t{14073748836532800}, std::int64_t{-1},
-                                     std::numeric_limits<std::int64_t>::min()}) {
+    for (const std::int64_t utime :
+         {kLargest + 1, std::int64_t{14073748836532800}, std::int64_t{-1}, std::numeric_limits<std::int64_t>::min()}) {
         CAPTURE(utime);
         message.utime = utime;
         CHECK_FALSE(wheel_sample_from(message, std::nullopt));

@@ -248,8 +248,9 @@ OrientationAccuracy tum_rpy_orientation(vo::FrontEndType front_end) {
     auto report = eval::evaluate(*reference, run.estimate, options);
     REQUIRE_MESSAGE(report.ok(), report.message());
     OrientationAccuracy a{run.estimate.size(), report->ape_rotation_deg.rmse, report->ape_rotation_deg.max};
-    MESSAGE("tum-fr1-rpy-pitch, " << config::name_of(front_end, vo::kFrontEndNames) << ": " << a.posed << " of 240 posed, orientation "
-                                  << a.rms_deg << " deg RMS, " << a.worst_deg << " deg at worst");
+    MESSAGE("tum-fr1-rpy-pitch, " << config::name_of(front_end, vo::kFrontEndNames) << ": " << a.posed
+                                  << " of 240 posed, orientation " << a.rms_deg << " deg RMS, " << a.worst_deg
+                                  << " deg at worst");
     return a;
 }
 }  // namespace
@@ -257,17 +258,19 @@ OrientationAccuracy tum_rpy_orientation(vo::FrontEndType front_end) {
 // A handheld camera turning in place: the orientation is tracked before the map exists (and after it, from a map of
 // a few centimetres of baseline). Bounds as the pipeline holds them today; the targets (95 % posed, 2 degrees RMS,
 // 4 at worst) are not reached yet.
-TEST_CASE("pipeline: tum-fr1-rpy-pitch, a turn in place: KLT poses 215 of 240 frames, orientation within 8 degrees "
-          "RMS of the truth" *
-          doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
+TEST_CASE(
+    "pipeline: tum-fr1-rpy-pitch, a turn in place: KLT poses 215 of 240 frames, orientation within 8 degrees "
+    "RMS of the truth" *
+    doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
     const OrientationAccuracy a = tum_rpy_orientation(vo::FrontEndType::klt);
     CHECK(a.posed >= 215);
     CHECK(a.rms_deg <= 8.0);
 }
 
-TEST_CASE("pipeline: tum-fr1-rpy-pitch, a turn in place: ORB poses 220 of 240 frames, orientation within 4 degrees "
-          "RMS of the truth" *
-          doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
+TEST_CASE(
+    "pipeline: tum-fr1-rpy-pitch, a turn in place: ORB poses 220 of 240 frames, orientation within 4 degrees "
+    "RMS of the truth" *
+    doctest::skip(!test::has_data("tum-fr1-rpy-pitch"))) {
     const OrientationAccuracy a = tum_rpy_orientation(vo::FrontEndType::orb);
     CHECK(a.posed >= 220);
     CHECK(a.rms_deg <= 4.0);
