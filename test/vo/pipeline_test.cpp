@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "capture/replay/open_replay.hpp"
@@ -35,12 +36,14 @@ vo::PipelineConfig kitti_config() {
     return config->vo;
 }
 
-/// Every frame of a dataset through a pipeline made with the dataset's calibration.
-Run run_dataset(const std::string& path, const vo::PipelineConfig& config) {
+/// Every frame of a dataset through a pipeline made with the dataset's calibration, or `camera` for a dataset that
+/// has none (TUM RGB-D).
+Run run_dataset(const std::string& path, const vo::PipelineConfig& config,
+                const std::optional<CameraCalibration>& camera = std::nullopt) {
     Run run;
     auto source = capture::open_replay(path, capture::ReplayConfig{});
     REQUIRE_MESSAGE(source.ok(), source.message());
-    const auto calibration = (*source)->calibration();
+    const auto calibration = (*source)->calibration() ? (*source)->calibration() : camera;
     REQUIRE(calibration.has_value());
     auto pipeline = vo::Pipeline::create(*calibration, config, monotonic_clock());
     REQUIRE_MESSAGE(pipeline.ok(), pipeline.message());
@@ -239,7 +242,7 @@ OrientationAccuracy tum_rpy_orientation(vo::FrontEndType front_end) {
     REQUIRE_MESSAGE(config.ok(), config.message());
     config->vo.features.type = front_end;
     const std::string path = test::data_path("tum-fr1-rpy-pitch");
-    const Run run = run_dataset(path, config->vo);
+    const Run run = run_dataset(path, config->vo, config->camera);
     REQUIRE(run.frames == 240);
     auto reference = read_tum(path + "/groundtruth.txt");
     REQUIRE_MESSAGE(reference.ok(), reference.message());
