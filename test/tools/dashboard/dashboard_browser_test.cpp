@@ -194,9 +194,17 @@ TEST_CASE(
             std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the dashboard binds its port
             browser.open_page(std::string("http://") + kDashboard + "/");
             // Until the page's script has run (it sets the counters it keeps in the body's data attributes).
+            // A page still being created has no JavaScript context yet (seen with the slower sanitizer build):
+            // that reads as not loaded, any other error stays one.
             const auto loaded = [&] {
-                return browser.evaluate("document.readyState === 'complete' && 'poses' in document.body.dataset") ==
-                       true;
+                try {
+                    return browser.evaluate("document.readyState === 'complete' && 'poses' in document.body.dataset") ==
+                           true;
+                } catch (const std::runtime_error& e) {
+                    if (std::string(e.what()).find("Cannot find default execution context") != std::string::npos)
+                        return false;
+                    throw;
+                }
             };
             for (int tries = 0; tries < 100 && !loaded(); ++tries)
                 std::this_thread::sleep_for(std::chrono::milliseconds(100));
