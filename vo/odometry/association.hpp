@@ -137,8 +137,9 @@ public:
     /// Points the adjustment removed, or that left the window with its oldest keyframe, are gone from the map.
     virtual void forget_lost_points() = 0;
 
-    /// The frame's features for the annotated view, each with what became of it (PnP's verdict as it was given).
-    virtual void frame_points(std::vector<FramePoint>& points) const = 0;
+    /// Hands over the frame's features for the annotated view, each with what became of it (PnP's verdict as it
+    /// was given): swapped into `points`, not copied, as this runs on every frame.
+    virtual void frame_points(std::vector<FramePoint>& points) = 0;
     /// The frame went through every stage (no error exit); `has_pose`: it has a pose.
     virtual void frame_done(bool has_pose) = 0;
 

@@ -51,7 +51,7 @@ public:
     KeyframeOutcome make_keyframe(bool rotation_only) override;
     void keyframe_adjusted(const Pose& T_w_c) override { T_w_c_ = T_w_c; }
     void forget_lost_points() override;
-    void frame_points(std::vector<FramePoint>& points) const override { points = points_; }
+    void frame_points(std::vector<FramePoint>& points) override { points.swap(points_); }
     void frame_done(bool has_pose) override { last_posed_ = has_pose; }
     void reset() override;
 

@@ -80,7 +80,7 @@ public:
     KeyframeOutcome make_keyframe(bool rotation_only) override;
     void keyframe_adjusted(const Pose& T_w_c) override { reference_.T_w_c = T_w_c; }
     void forget_lost_points() override;
-    void frame_points(std::vector<FramePoint>& points) const override { points = points_; }
+    void frame_points(std::vector<FramePoint>& points) override { points.swap(points_); }
     void frame_done(bool) override {}
     void reset() override;
 
