@@ -171,40 +171,18 @@ std::string position_in(const std::string& text, std::size_t at, const std::stri
     return origin + ":" + std::to_string(line) + ":" + std::to_string(column);
 }
 
-/// The first byte at which `text` nests arrays and objects deeper than `max_depth`, outside strings.
-std::optional<std::size_t> too_deep_at(const std::string& text, int max_depth) {
-    int depth = 0;
-    bool in_string = false, escaped = false;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-        const char c = text[i];
-        if (in_string) {
-            if (escaped) {
-                escaped = false;
-            } else if (c == '\\') {
-                escaped = true;
-            } else if (c == '"') {
-                in_string = false;
-            }
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '{' || c == '[') {
-            if (++depth > max_depth) return i;
-        } else if (c == '}' || c == ']') {
-            --depth;
-        }
-    }
-    return std::nullopt;
-}
-
-/// Byte offsets of the keys of `text` in document order (the string before each ':' outside strings), and of its
-/// first escaped NUL (\u0000) in a string.
-struct KeyScan {
+/// One pass over `text`, outside strings and in them: where it first nests arrays and objects deeper than a limit
+/// (the scan stops there), the byte offsets of its keys in document order (the string before each ':' outside
+/// strings), and of its first escaped NUL (\u0000) in a string.
+struct TextScan {
+    std::optional<std::size_t> too_deep;
     std::vector<std::size_t> keys;
     std::optional<std::size_t> nul;
 };
 
-KeyScan scan_keys(const std::string& text) {
-    KeyScan scan;
+TextScan scan_text(const std::string& text, int max_depth) {
+    TextScan scan;
+    int depth = 0;
     std::size_t last_string_start = std::string::npos;  // of a string that may be a key, while it may be
     bool in_string = false, escaped = false;
     for (std::size_t i = 0; i < text.size(); ++i) {
@@ -218,15 +196,24 @@ KeyScan scan_keys(const std::string& text) {
             } else if (c == '"') {
                 in_string = false;
             }
-        } else if (c == '"') {
+            continue;
+        }
+        if (c == '"') {
             in_string = true;
             last_string_start = i;
-        } else if (c == ':' && last_string_start != std::string::npos) {
-            scan.keys.push_back(last_string_start);
-            last_string_start = std::string::npos;
-        } else if (c != ' ' && c != '\t' && c != '\n' && c != '\r') {
-            last_string_start = std::string::npos;
+            continue;
         }
+        if (c == ':' && last_string_start != std::string::npos) {
+            scan.keys.push_back(last_string_start);
+        } else if (c == '{' || c == '[') {
+            if (++depth > max_depth) {
+                scan.too_deep = i;
+                return scan;
+            }
+        } else if (c == '}' || c == ']') {
+            --depth;
+        }
+        if (c != ' ' && c != '\t' && c != '\n' && c != '\r') last_string_start = std::string::npos;
     }
     return scan;
 }
@@ -244,7 +231,8 @@ struct Refusals {
 Result<nlohmann::json> parse_text(const std::string& text, const std::string& origin) {
     // kuupvo's configs nest a few levels deep. A document nested thousands deep is a damaged or hostile file, and
     // nlohmann's destructor and dump() recurse once per level: it is refused before it is parsed.
-    if (const auto at = too_deep_at(text, kMaxJsonNesting)) {
+    const TextScan scan = scan_text(text, kMaxJsonNesting);
+    if (const auto at = scan.too_deep) {
         return make_error(position_in(text, *at, origin) + ": not valid JSON: nested deeper than " +
                           std::to_string(kMaxJsonNesting) + " levels");
     }
@@ -274,7 +262,6 @@ Result<nlohmann::json> parse_text(const std::string& text, const std::string& or
     try {
         nlohmann::json parsed = nlohmann::json::parse(text, check);
         if (refusals.duplicate_key || refusals.nul) {
-            const KeyScan scan = scan_keys(text);
             if (refusals.duplicate_key) {
                 const std::size_t at =
                     *refusals.duplicate_key < scan.keys.size() ? scan.keys[*refusals.duplicate_key] : 0;
